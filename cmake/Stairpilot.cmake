@@ -2,6 +2,11 @@
 # sanitizers and test registration are the same everywhere.
 
 set(SP_WARNINGS -Wall -Wextra -Werror -Wno-psabi)
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # A unity file #includes the sources, so GCC takes their test fixtures and file-local types
+  # for types in a header's anonymous namespace (an ODR hazard) and warns; here it is none.
+  list(APPEND SP_WARNINGS -Wno-subobject-linkage)
+endif()
 
 # Targets that run in the flight loop are compiled without exceptions: a throw there would be
 # control flow the loop's timing analysis cannot see. Host code links them normally.
@@ -15,6 +20,15 @@ if(SP_FUZZ)
   # Coverage instrumentation for everything the fuzzers link; -fsanitize=fuzzer adds the driver.
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+
+# sp_no_unity(FILE...)
+# The presets build in unity mode (CMAKE_UNITY_BUILD): a target's sources are compiled in
+# batches, so Eigen's and GoogleTest's templates are instantiated once per batch instead of once
+# per file. That more than halves a fresh build on two cores. A file whose file-local names
+# (anonymous-namespace helpers, test fixtures) clash with a neighbour's is compiled on its own.
+function(sp_no_unity)
+  set_source_files_properties(${ARGN} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endfunction()
 
 if(CMAKE_CROSSCOMPILING)
   set(SP_TARGET_ARM ON)
@@ -41,13 +55,15 @@ function(sp_host_library name)
   target_link_libraries(${name} PUBLIC sp_eigen ${A_DEPS})
 endfunction()
 
-# sp_test(NAME SOURCES... [DEPS ...] [LABELS ...] [TIMEOUT s])
+# sp_test(NAME SOURCES... [DEPS ...] [LABELS ...] [TIMEOUT s] [COST s])
 # A GoogleTest executable. On the drone preset it runs under qemu-arm through
 # CMAKE_CROSSCOMPILING_EMULATOR. Tests find real recordings through SP_DATA_DIR and the source
 # tree through SP_SOURCE_DIR; both are compile-time paths overridable with the environment
-# variables STAIRPILOT_DATA and STAIRPILOT_SOURCE.
+# variables STAIRPILOT_DATA and STAIRPILOT_SOURCE. COST (roughly its slowest test's seconds)
+# makes `ctest -j` start these tests first on a fresh tree, which has no timing history yet;
+# a long test started last would run on one core while the other waits.
 function(sp_test name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "TIMEOUT;COST" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${SP_WARNINGS})
@@ -57,6 +73,9 @@ function(sp_test name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
+  if(NOT A_COST)
+    set(A_COST 0)
+  endif()
   set(labels ${A_LABELS})
   if(SP_TARGET_ARM)
     list(APPEND labels arm)
@@ -64,7 +83,7 @@ function(sp_test name)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
     DISCOVERY_TIMEOUT 120
-    PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${labels}")
+    PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${labels}" COST ${A_COST})
 endfunction()
 
 # sp_command(NAME name FUNCTION fn SUMMARY "one line" SOURCES ... [DEPS ...])
@@ -114,13 +133,13 @@ function(sp_bench name)
   set_property(GLOBAL APPEND PROPERTY SP_BENCHES ${name})
 endfunction()
 
-# sp_icount_budget(NAME test BENCH target OP name N count BUDGET instructions)
+# sp_icount_budget(NAME test BENCH target OP name N count BUDGET instructions [COST s])
 # On the drone preset: a test that costs one operation of a benchmark program in ARM
 # instructions with arm-icount, (count(N) - count(0)) / N, prints the figure and fails when it is
 # above the budget. Instruction counts are deterministic, so this is a repeatable check, unlike
 # a wall-clock limit. On other presets it does nothing.
 function(sp_icount_budget)
-  cmake_parse_arguments(A "" "NAME;BENCH;OP;N;BUDGET" "" ${ARGN})
+  cmake_parse_arguments(A "" "NAME;BENCH;OP;N;BUDGET;COST" "" ${ARGN})
   if(NOT SP_TARGET_ARM)
     return()
   endif()
@@ -128,7 +147,10 @@ function(sp_icount_budget)
   add_test(NAME ${A_NAME}
     COMMAND ${CMAKE_SOURCE_DIR}/scripts/icount-cost --icount ${icount} --budget ${A_BUDGET}
             $<TARGET_FILE:${A_BENCH}> ${A_OP} ${A_N})
-  set_tests_properties(${A_NAME} PROPERTIES LABELS "icount;arm" TIMEOUT 600)
+  if(NOT A_COST)
+    set(A_COST 0)
+  endif()
+  set_tests_properties(${A_NAME} PROPERTIES LABELS "icount;arm" TIMEOUT 600 COST ${A_COST})
   if(NOT EXISTS ${icount})
     set_tests_properties(${A_NAME} PROPERTIES DISABLED TRUE)
   endif()

@@ -3,3 +3,6 @@
 sp_host_library(sp_guidance
   SOURCES clustering.cpp approach.cpp exploration.cpp supervisor.cpp
   DEPS sp_link)
+
+# File-local names here clash with a neighbour's in a unity batch (see sp_no_unity).
+sp_no_unity(supervisor.cpp)

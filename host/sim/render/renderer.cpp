@@ -1,4 +1,5 @@
 #include "host/sim/render/renderer.hpp"
+#include "host/sim/render/textures.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -14,14 +15,6 @@ namespace {
 
 constexpr float kNear = 0.01f;  // [m] near clipping plane
 
-inline std::uint32_t mix32(std::uint32_t h) {
-  h ^= h >> 16;
-  h *= 0x7feb352dU;
-  h ^= h >> 15;
-  h *= 0x846ca68bU;
-  h ^= h >> 16;
-  return h;
-}
 
 // log2 of a positive normal float, good to ~0.01 (enough to pick a mip level), from its bits.
 inline float fast_log2(float x) {

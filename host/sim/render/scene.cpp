@@ -16,14 +16,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSurfaceOffset = 0.002;  // [m] light-map probes sit this far in front of the face
 constexpr float kBounce = 0.3f;           // light an occluder sends back, relative to open sky
 
-std::uint32_t mix32(std::uint32_t h) {
-  h ^= h >> 16;
-  h *= 0x7feb352dU;
-  h ^= h >> 15;
-  h *= 0x846ca68bU;
-  h ^= h >> 16;
-  return h;
-}
 
 // --- A bounding-volume hierarchy over the solids, for the bake's rays -----------------------
 

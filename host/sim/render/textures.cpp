@@ -9,14 +9,6 @@ namespace {
 
 constexpr float kTwoPi = 6.28318530717958647692f;
 
-std::uint32_t mix32(std::uint32_t h) {
-  h ^= h >> 16;
-  h *= 0x7feb352dU;
-  h ^= h >> 15;
-  h *= 0x846ca68bU;
-  h ^= h >> 16;
-  return h;
-}
 std::uint32_t hash4(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t seed) {
   return mix32(mix32(a * 0x9E3779B1U + b * 0x85EBCA77U) ^ (c * 0xC2B2AE3DU + seed * 0x27D4EB2FU));
 }

@@ -17,6 +17,17 @@
 
 namespace sp::sim::render {
 
+// 32-bit integer hash (xorshift-multiply finaliser). Textures, scene layout and image noise all
+// draw their pseudo-random values from it, so that a render depends on its seeds alone.
+inline std::uint32_t mix32(std::uint32_t h) {
+  h ^= h >> 16;
+  h *= 0x7feb352dU;
+  h ^= h >> 15;
+  h *= 0x846ca68bU;
+  h ^= h >> 16;
+  return h;
+}
+
 struct TextureLevel {
   int width = 0, height = 0;            // powers of two
   // Bytes R G B A (A unused) in 4x4 blocks (each block one 64-byte cache line, blocks row-major)

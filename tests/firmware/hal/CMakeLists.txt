@@ -18,3 +18,6 @@ sp_test(test_hardware_loop
 if(TARGET sp_hal_libcamera)
   sp_test(test_libcamera SOURCES test_libcamera.cpp DEPS sp_hal_libcamera)
 endif()
+
+# File-local names here clash with a neighbour's in a unity batch (see sp_no_unity).
+sp_no_unity(test_motor_link.cpp)

@@ -13,3 +13,6 @@ sp_test(test_sensors
   SOURCES test_bmp180.cpp test_navboard_packet.cpp test_navboard_stream.cpp test_navboard_convert.cpp
           test_motorboard.cpp test_navdata.cpp test_at_commands.cpp test_pave.cpp test_calibration_file.cpp
   DEPS sp_sensors sp_navboard_fixture)
+
+# File-local names here clash with a neighbour's in a unity batch (see sp_no_unity).
+sp_no_unity(test_pave.cpp)

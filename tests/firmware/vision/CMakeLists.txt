@@ -50,7 +50,8 @@ target_compile_options(sp_vision_synthetic PRIVATE ${SP_WARNINGS})
 target_link_libraries(sp_vision_synthetic PUBLIC sp_vision_motion)
 sp_test(test_vision_motion
   SOURCES test_camera_model.cpp test_nav_history.cpp test_optical_flow.cpp
-  DEPS sp_vision_motion sp_vision_synthetic)
+  DEPS sp_vision_motion sp_vision_synthetic
+  COST 120)
 target_sources(sp_vision_synthetic PRIVATE slam_scenario.cpp)
 target_link_libraries(sp_vision_synthetic PUBLIC sp_slam)
 # The SLAM flights render ~300 synthetic frames each; under qemu-arm that is ~25x slower than

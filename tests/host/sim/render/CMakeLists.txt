@@ -1,11 +1,7 @@
-# Renderer tests, one file per concern.
-sp_test(test_render_cameras SOURCES test_cameras.cpp DEPS sp_render opencv_calib3d)
-sp_test(test_render_uyvy SOURCES test_uyvy.cpp DEPS sp_render)
-sp_test(test_render_textures SOURCES test_textures.cpp DEPS sp_render)
-sp_test(test_render_depth SOURCES test_depth.cpp DEPS sp_render opencv_calib3d)
-sp_test(test_render_labels SOURCES test_labels.cpp DEPS sp_render)
-sp_test(test_render_determinism SOURCES test_determinism.cpp DEPS sp_render)
-sp_test(test_render_effects SOURCES test_effects.cpp DEPS sp_render)
-sp_test(test_render_sequence SOURCES test_sequence.cpp DEPS sp_sequence)
-sp_test(test_render_scenes SOURCES test_scenes.cpp DEPS sp_render)
+# Renderer tests, one file per concern, in one executable.
+sp_test(test_render
+  SOURCES test_cameras.cpp test_uyvy.cpp test_textures.cpp test_depth.cpp test_labels.cpp
+          test_determinism.cpp test_effects.cpp test_sequence.cpp test_scenes.cpp
+  DEPS sp_render sp_sequence opencv_calib3d)
+# The `stairpilot render` command's own test.
 sp_test(test_render_command SOURCES test_command.cpp DEPS sp_cmd_render opencv_imgcodecs)
