@@ -17,5 +17,3 @@ sp_command(NAME render FUNCTION sp::cli::sp_cmd_render
   SOURCES render_command.cpp
   DEPS sp_render sp_sequence opencv_imgcodecs)
 
-# File-local names here clash with a neighbour's in a unity batch (see sp_no_unity).
-sp_no_unity(renderer.cpp)
