@@ -469,7 +469,7 @@ bool Session::install() {
 
 bool Session::stop_parrot() {
   bool running = false;
-  if (!query("pidof program.elf > /dev/null", true, running)) return false;
+  if (!query(live_pids_command("program.elf") + " > /dev/null", true, running)) return false;
   note(running ? "program.elf is running: stopping the respawner first, then program.elf"
                : "program.elf is not running");
   for (int attempt = 1; attempt <= 3; ++attempt) {
@@ -477,7 +477,7 @@ bool Session::stop_parrot() {
     if (!sh("killall -9 program.elf.respawner.sh program.elf 2>/dev/null; true", r)) return false;
     // A respawner that survived would start program.elf again within about a second.
     if (!o_.dry_run) sleep_s(o_.respawn_check_s);
-    if (!sh("pidof program.elf.respawner.sh program.elf", r)) return false;
+    if (!sh(live_pids_command("program.elf.respawner.sh program.elf"), r)) return false;
     if (o_.dry_run || r.exit_code != 0) {
       note("program.elf and its respawner are stopped");
       return true;
@@ -586,9 +586,11 @@ bool Session::wait_heartbeat() {
 
 bool Session::restart_parrot(bool& running) {
   running = false;
-  if (!query("pidof program.elf > /dev/null", false, running)) return false;
+  ShellResult pids;
+  if (!sh(live_pids_command("program.elf"), pids)) return false;
+  running = !o_.dry_run && pids.exit_code == 0;
   if (running) {
-    note("program.elf is running");
+    note("program.elf is running (pid " + trim(pids.output) + ")");
     return true;
   }
   bool has = false;
@@ -602,7 +604,7 @@ bool Session::restart_parrot(bool& running) {
   ShellResult r;
   if (!sh("( trap '' HUP; exec " + shell_quote(l_.respawner) + " ) < /dev/null > /dev/null 2>&1 &", r)) return false;
   if (!o_.dry_run) sleep_s(o_.respawn_check_s);
-  if (!query("pidof program.elf > /dev/null", true, running)) return false;
+  if (!query(live_pids_command("program.elf") + " > /dev/null", true, running)) return false;
   note(running ? "program.elf is running again" : "program.elf did not come back: power-cycle the drone");
   return true;
 }

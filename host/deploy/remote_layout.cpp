@@ -95,4 +95,12 @@ std::string boot_hook_line(const RemoteLayout& l) {
          kHookMarker + ": remove with stairpilot deploy --restore";
 }
 
+std::string live_pids_command(const std::string& names) {
+  // /proc/PID/status reads "State:\tZ (zombie)" for a zombie (proc(5)); a process that ended
+  // between pidof and the read has no status file and is not live either.
+  return "sp_live=; for sp_p in $(pidof " + names +
+         "); do if [ -r /proc/$sp_p/status ] && ! grep -q 'Z (zombie)' /proc/$sp_p/status; then sp_live=\"$sp_live $sp_p\"; "
+         "fi; done; [ -n \"$sp_live\" ] && echo $sp_live";
+}
+
 }  // namespace sp::deploy

@@ -54,4 +54,10 @@ std::string boot_hook_script(const RemoteLayout& l, int delay_s);
 // The one line appended to /bin/check_update.sh. It does nothing if our files are gone.
 std::string boot_hook_line(const RemoteLayout& l);
 
+// A command that prints the pids of the live (not zombie) processes that BusyBox's pidof finds
+// under the space-separated `names`, exiting 0 if there is one and 1 otherwise. pidof alone also
+// lists zombies: a program.elf killed with its respawner stays one until init reaps it, which
+// once made --restore believe Parrot's program was running and not start it.
+std::string live_pids_command(const std::string& names);
+
 }  // namespace sp::deploy

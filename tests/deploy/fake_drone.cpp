@@ -314,6 +314,26 @@ std::vector<pid_t> FakeDrone::pids_named(const std::string& name) const {
   return out;
 }
 
+std::string FakeDrone::describe_processes() const {
+  std::string out;
+  for (pid_t pid : processes()) {
+    const std::string base = "/proc/" + std::to_string(pid);
+    const std::string stat = read_text(base + "/stat");
+    const std::size_t paren = stat.rfind(')');
+    // After the name: state, ppid, pgrp (proc(5)).
+    std::string fields = paren == std::string::npos ? "?" : stat.substr(paren + 2);
+    int n = 0;
+    std::size_t cut = 0;
+    for (; cut < fields.size() && n < 3; ++cut)
+      if (fields[cut] == ' ') ++n;
+    fields = fields.substr(0, cut);
+    std::string args;
+    for (const auto& a : split_nul(read_text(base + "/cmdline"))) args += (args.empty() ? "" : " ") + a;
+    out += "  " + std::to_string(pid) + " " + fields + ": " + args + "\n";
+  }
+  return out.empty() ? "  (no processes)\n" : out;
+}
+
 std::vector<pid_t> FakeDrone::qemu_running(const std::string& path) const {
   std::vector<pid_t> out;
   for (pid_t pid : processes()) {

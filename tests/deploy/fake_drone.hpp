@@ -48,6 +48,8 @@ class FakeDrone {
   std::vector<pid_t> qemu_running(const std::string& path) const;
   // Every live process of this fake drone.
   std::vector<pid_t> processes() const;
+  // One line per live process ("pid ppid pgid state: argv"), for failure messages.
+  std::string describe_processes() const;
 
   // Path -> "type mode size md5" for everything under ROOT (mtimes excluded).
   std::map<std::string, std::string> tree() const;

@@ -141,9 +141,9 @@ TEST(DeployFakeDrone, DeployRunsTheFirmwareThenAutostartAndRestoreGiveTheStockTr
   EXPECT_NE(r.out.find("\"program_elf_running\":true"), std::string::npos) << r.out;
   const auto after = drone.tree();
   EXPECT_TRUE(after == stock_tree) << "the fake drone's tree differs from the stock one:\n" << tree_diff(stock_tree, after);
-  EXPECT_FALSE(drone.pids_named("program.elf").empty());
-  EXPECT_FALSE(drone.pids_named("program.elf.respawner.sh").empty());
-  EXPECT_TRUE(drone.qemu_running(dir + "/stairpilot-fw").empty());
+  EXPECT_FALSE(drone.pids_named("program.elf").empty()) << r.err << drone.describe_processes();
+  EXPECT_FALSE(drone.pids_named("program.elf.respawner.sh").empty()) << drone.describe_processes();
+  EXPECT_TRUE(drone.qemu_running(dir + "/stairpilot-fw").empty()) << drone.describe_processes();
 
   // Restoring a stock drone is harmless.
   r = run_deploy(restore_args);
