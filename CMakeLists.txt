@@ -5,9 +5,11 @@ project(stairpilot VERSION 0.1.0 LANGUAGES C CXX)
 #   SP_BUILD_HOST  host tools (stairpilot CLI, simulator, depth, detection, service); needs OpenCV etc.
 #   SP_BUILD_FW    the stairpilot-fw executable and the firmware libraries
 #   SP_FUZZ        libFuzzer targets in tests/fuzz (clang only)
+#   SP_FIRMWARE_UNIT_TESTS  the tests under tests/firmware/ (off: only the HOST_ONLY ones; see sp_test)
 option(SP_BUILD_HOST "Build the host tools (needs OpenCV, Ceres, ...)" ON)
 option(SP_BUILD_FW "Build the firmware executable" ON)
 option(SP_FUZZ "Build the libFuzzer targets" OFF)
+option(SP_FIRMWARE_UNIT_TESTS "Build and register the firmware unit tests" ON)
 option(SP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 17)

@@ -62,14 +62,24 @@ endfunction()
 # variables STAIRPILOT_DATA and STAIRPILOT_SOURCE. COST (roughly its slowest test's seconds)
 # makes `ctest -j` start these tests first on a fresh tree, which has no timing history yet;
 # a long test started last would run on one core while the other waits.
+#
+# HOST_ONLY marks a firmware test that no other preset has (it needs a host library such as
+# libcamera): it is kept when SP_FIRMWARE_UNIT_TESTS is off. With that option off, the other
+# tests under tests/firmware/ are still defined but neither built by default nor registered:
+# scripts/test turns it off for the host preset, because host-asan runs the same tests on x86
+# (with sanitizers) and the drone preset on ARM.
 function(sp_test name)
-  cmake_parse_arguments(A "" "TIMEOUT;COST" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "HOST_ONLY" "TIMEOUT;COST" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${SP_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     SP_DATA_DIR="${SP_DATA_DIR}" SP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SP_BINARY_DIR="${CMAKE_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE ${A_DEPS} sp_test_support gtest)
+  if(NOT SP_FIRMWARE_UNIT_TESTS AND NOT A_HOST_ONLY AND CMAKE_CURRENT_SOURCE_DIR MATCHES "^${CMAKE_SOURCE_DIR}/tests/firmware/")
+    set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    return()
+  endif()
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
@@ -133,19 +143,25 @@ function(sp_bench name)
   set_property(GLOBAL APPEND PROPERTY SP_BENCHES ${name})
 endfunction()
 
-# sp_icount_budget(NAME test BENCH target OP name N count BUDGET instructions [COST s])
+# sp_icount_budget(NAME test BENCH target OP name N count BUDGET instructions [COST s] [FRAMES_CACHE])
 # On the drone preset: a test that costs one operation of a benchmark program in ARM
 # instructions with arm-icount, (count(N) - count(0)) / N, prints the figure and fails when it is
 # above the budget. Instruction counts are deterministic, so this is a repeatable check, unlike
-# a wall-clock limit. On other presets it does nothing.
+# a wall-clock limit. On other presets it does nothing. FRAMES_CACHE: the benchmark renders its
+# input frames once, in an uncounted first run, instead of in both counted runs
+# (scripts/icount-cost --frames-cache).
 function(sp_icount_budget)
-  cmake_parse_arguments(A "" "NAME;BENCH;OP;N;BUDGET;COST" "" ${ARGN})
+  cmake_parse_arguments(A "FRAMES_CACHE" "NAME;BENCH;OP;N;BUDGET;COST" "" ${ARGN})
   if(NOT SP_TARGET_ARM)
     return()
   endif()
   set(icount "${SP_TOOLS_DIR}/arm-icount/arm-icount")
+  set(cache_args)
+  if(A_FRAMES_CACHE)
+    set(cache_args --frames-cache ${CMAKE_CURRENT_BINARY_DIR}/${A_NAME}.frames)
+  endif()
   add_test(NAME ${A_NAME}
-    COMMAND ${CMAKE_SOURCE_DIR}/scripts/icount-cost --icount ${icount} --budget ${A_BUDGET}
+    COMMAND ${CMAKE_SOURCE_DIR}/scripts/icount-cost --icount ${icount} --budget ${A_BUDGET} ${cache_args}
             $<TARGET_FILE:${A_BENCH}> ${A_OP} ${A_N})
   if(NOT A_COST)
     set(A_COST 0)

@@ -48,8 +48,8 @@ sp_icount_budget(NAME icount_vision_match256_neon BENCH bench_vision OP match256
 # cost(kf3) - 3 cost(track), which the kf3 guard bounds from above (three tracked frames included).
 if(TARGET sp_vision_synthetic AND TARGET sp_vision_pipeline)
   sp_bench(bench_slam SOURCES bench_slam.cpp DEPS sp_vision_pipeline sp_vision_synthetic)
-  sp_icount_budget(NAME icount_flow_floor BENCH bench_slam OP flow_floor N 8 BUDGET 2000000)
-  sp_icount_budget(NAME icount_slam_track BENCH bench_slam OP track N 8 BUDGET 8000000 COST 150)
+  sp_icount_budget(NAME icount_flow_floor BENCH bench_slam OP flow_floor N 8 BUDGET 2000000 FRAMES_CACHE)
+  sp_icount_budget(NAME icount_slam_track BENCH bench_slam OP track N 8 BUDGET 8000000 COST 90 FRAMES_CACHE)
   # flow_stairs (0.60 M) and kf3 (57.8 M; budget 60 M + 3 x 8 M) take minutes each under
   # arm-icount, more than CI's time allows; run them by hand with scripts/icount-cost.
 endif()

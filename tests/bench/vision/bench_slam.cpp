@@ -6,6 +6,11 @@
 // frames (SLAM initialisation, the flow's first frame) are also processed in both runs. Only the
 // N measured frames differ between the two runs.
 //
+// With SP_BENCH_FRAMES=FILE the frames are read from FILE when it exists, and otherwise rendered
+// and written there. Under qemu the rendering is most of a run's time, so
+// `scripts/icount-cost --frames-cache FILE` renders them once in a first run and the two counted
+// runs both read them (the same work in both, so it still cancels).
+//
 // Operations (N <= kMaxN):
 //   flow_floor   one bottom frame 320x240 through OpticalFlow, 1 m/s over a floor, 60 Hz, 1 m high
 //   flow_stairs  the same along a staircase (0.17 m rise, 0.28 m treads), 1.9 m above the floor
@@ -20,6 +25,7 @@
 // Each SLAM operation prints its tracking statistics on stderr so the figures can be checked to
 // come from frames that were really tracked.
 #include <climits>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -48,6 +54,93 @@ struct Frame {
   std::vector<std::uint8_t> px;
   NavSample nav;
 };
+
+// --- The frames cache (SP_BENCH_FRAMES) -------------------------------------------------------
+
+constexpr char kCacheMagic[8] = {'S', 'P', 'F', 'R', 'M', 'S', '0', '1'};
+
+// The header names what the frames are of, so that a cache from another operation or size is
+// refused instead of silently measured.
+struct CacheHeader {
+  char magic[8];
+  char what[16];
+  std::int32_t count, width, height;
+};
+
+bool write_frames(const char* path, const CacheHeader& h, const std::vector<Frame>& frames) {
+  FILE* f = std::fopen(path, "wb");
+  if (!f) return false;
+  bool ok = std::fwrite(&h, sizeof h, 1, f) == 1;
+  for (const Frame& fr : frames) {
+    const NavSample& n = fr.nav;
+    const float nav[16] = {n.q_world_body.w(), n.q_world_body.x(), n.q_world_body.y(), n.q_world_body.z(),
+                           n.p_world.x(),      n.p_world.y(),      n.p_world.z(),      n.v_world.x(),
+                           n.v_world.y(),      n.v_world.z(),      n.height_agl,       n.ground_z,
+                           n.height_sigma,     n.pos_sigma,        n.valid ? 1.0f : 0.0f, 0.0f};
+    const std::int64_t t = n.t_us;
+    ok = ok && std::fwrite(&t, sizeof t, 1, f) == 1 && std::fwrite(nav, sizeof nav, 1, f) == 1 &&
+         std::fwrite(fr.px.data(), 1, fr.px.size(), f) == fr.px.size();
+  }
+  return std::fclose(f) == 0 && ok;
+}
+
+bool read_frames(const char* path, const CacheHeader& want, std::vector<Frame>& frames) {
+  FILE* f = std::fopen(path, "rb");
+  if (!f) return false;
+  CacheHeader h{};
+  bool ok = std::fread(&h, sizeof h, 1, f) == 1 && std::memcmp(&h, &want, sizeof h) == 0;
+  if (!ok) std::fprintf(stderr, "bench_slam: %s holds other frames than '%s' (delete it)\n", path, want.what);
+  frames.assign(static_cast<std::size_t>(want.count), Frame{});
+  for (Frame& fr : frames) {
+    if (!ok) break;
+    std::int64_t t = 0;
+    float nav[16];
+    fr.px.resize(static_cast<std::size_t>(want.width) * want.height);
+    ok = std::fread(&t, sizeof t, 1, f) == 1 && std::fread(nav, sizeof nav, 1, f) == 1 &&
+         std::fread(fr.px.data(), 1, fr.px.size(), f) == fr.px.size();
+    NavSample& n = fr.nav;
+    n.t_us = t;
+    n.q_world_body = Quatf(nav[0], nav[1], nav[2], nav[3]);
+    n.p_world = Vec3f(nav[4], nav[5], nav[6]);
+    n.v_world = Vec3f(nav[7], nav[8], nav[9]);
+    n.height_agl = nav[10];
+    n.ground_z = nav[11];
+    n.height_sigma = nav[12];
+    n.pos_sigma = nav[13];
+    n.valid = nav[14] != 0.0f;
+  }
+  std::fclose(f);
+  if (!ok) std::fprintf(stderr, "bench_slam: cannot read the frames cache %s\n", path);
+  return ok;
+}
+
+// The frames of `what` (count frames of width x height): from the cache when SP_BENCH_FRAMES
+// names one that exists, otherwise from `render` (and written to the cache when one is named).
+// Empty on a bad cache.
+template <typename Render>
+std::vector<Frame> frames_for(const char* what, int count, int width, int height, Render render) {
+  CacheHeader h{};
+  std::memcpy(h.magic, kCacheMagic, sizeof h.magic);
+  std::strncpy(h.what, what, sizeof h.what - 1);
+  h.count = count;
+  h.width = width;
+  h.height = height;
+  const char* path = std::getenv("SP_BENCH_FRAMES");
+  std::vector<Frame> frames;
+  if (path && *path) {
+    if (FILE* f = std::fopen(path, "rb")) {
+      std::fclose(f);
+      if (!read_frames(path, h, frames)) frames.clear();
+      return frames;
+    }
+  }
+  frames = render();
+  if (path && *path && !write_frames(path, h, frames)) {
+    std::fprintf(stderr, "bench_slam: cannot write the frames cache %s\n", path);
+    frames.clear();
+  }
+  return frames;
+}
 
 // --- Bottom camera -------------------------------------------------------------------------
 
@@ -80,9 +173,12 @@ std::vector<Frame> render_bottom(const vt::SyntheticWorld& world, const FlowConf
   return frames;
 }
 
-int run_flow(const vt::SyntheticWorld& world, double x0, double z, int n) {
+int run_flow(const char* what, const vt::SyntheticWorld& world, double x0, double z, int n) {
   const FlowConfig cfg;
-  const std::vector<Frame> frames = render_bottom(world, cfg, x0, z, 1.0, kMaxN + 1);
+  const std::vector<Frame> frames = frames_for(what, kMaxN + 1, cfg.camera.width,
+                                               cfg.camera.height,
+                                               [&] { return render_bottom(world, cfg, x0, z, 1.0, kMaxN + 1); });
+  if (frames.empty()) return 1;
   auto flow = std::make_unique<OpticalFlow>(cfg);
   const CameraIntrinsics& cam = cfg.camera;
   auto process = [&](int k) {
@@ -147,7 +243,10 @@ int run_slam(const std::string& policy, int frames_per_op, int n) {
     cfg.kf_min_inliers = INT_MAX;  // always "too few": a keyframe as soon as the gate allows
   }
   const int measured = n * frames_per_op;
-  const std::vector<Frame> frames = render_front(cfg, kWarmupFrames + kMaxN * frames_per_op);
+  const int count = kWarmupFrames + kMaxN * frames_per_op;
+  const std::vector<Frame> frames = frames_for(frames_per_op == 1 ? "front" : "front_x3", count, cfg.camera.width,
+                                               cfg.camera.height, [&] { return render_front(cfg, count); });
+  if (frames.empty()) return 1;
   auto slam = std::make_unique<slam::Slam>(cfg, slam::Slam::Mode::kSynchronous);
   const CameraIntrinsics& cam = cfg.camera;
   auto process = [&](int k) {
@@ -243,9 +342,9 @@ int main(int argc, char** argv) {
   if (op == "flow_floor") {
     vt::SyntheticWorld w;
     w.add_room(-20, -10, 0, 40, 10, 4, 5);
-    return run_flow(w, 0.0, 1.0, ni);
+    return run_flow("flow_floor", w, 0.0, 1.0, ni);
   }
-  if (op == "flow_stairs") return run_flow(vt::SyntheticWorld::stairs(1.0, 8, 0.17, 0.28), 0.0, 1.9, ni);
+  if (op == "flow_stairs") return run_flow("flow_stairs", vt::SyntheticWorld::stairs(1.0, 8, 0.17, 0.28), 0.0, 1.9, ni);
   if (op == "track") return run_slam("none", 1, ni);
   if (op == "kf3") return run_slam("every3", 3, ni);
   if (op == "flight") return run_slam("default", 1, ni);

@@ -16,7 +16,7 @@ sp_test(test_hardware_loop
   SOURCES test_hardware_loop.cpp test_camera_threads.cpp
   DEPS sp_app_ardrone2 sp_hal_fakes)
 if(TARGET sp_hal_libcamera)
-  sp_test(test_libcamera SOURCES test_libcamera.cpp DEPS sp_hal_libcamera)
+  sp_test(test_libcamera SOURCES test_libcamera.cpp DEPS sp_hal_libcamera HOST_ONLY)
 endif()
 
 # File-local names here clash with a neighbour's in a unity batch (see sp_no_unity).
