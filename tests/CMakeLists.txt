@@ -24,4 +24,8 @@ if(SP_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-add_subdirectory(bench)
+# Benchmarks time themselves on the host and are costed in instructions on ARM; under the
+# sanitizers they would measure nothing useful, so host-asan does not build them.
+if(NOT SP_SANITIZE)
+  add_subdirectory(bench)
+endif()
