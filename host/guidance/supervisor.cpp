@@ -125,6 +125,7 @@ void Supervisor::reset() {
   if (active(phase_)) abort("reset");
   prompt_.reset();
   plan_.reset();
+  landed_at_goal_ = false;
   wps_.clear();
   wp_ = 0;
   set_phase(Phase::kIdle, "idle");
@@ -288,8 +289,21 @@ std::vector<Action> Supervisor::step(const VehicleView& v, const std::optional<L
         phase_t_ = v.t_s;
       }
       if (v.mode == FlightMode::kDisarmed || v.mode == FlightMode::kArmed) {
-        if (plan_) set_phase(Phase::kDone, "landed at the top");
-        else set_phase(Phase::kIdle, "landed");
+        if (!plan_) {
+          set_phase(Phase::kIdle, "landed");
+          break;
+        }
+        const Eigen::Vector3d d = v.p_world - plan_->land_point;
+        const double off = d.head<2>().norm();
+        landed_at_goal_ = off <= p_.landed_within_m && std::abs(d.z()) <= p_.landed_height_within_m;
+        if (landed_at_goal_) {
+          set_phase(Phase::kDone, "landed at the top");
+        } else {
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "landed, but not at the top: %.2f m from the landing point, %.2f m %s it", off,
+                        std::abs(d.z()), d.z() < 0 ? "below" : "above");
+          set_phase(Phase::kDone, buf);
+        }
       }
       break;
     case Phase::kIdle:

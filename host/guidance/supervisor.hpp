@@ -71,6 +71,11 @@ struct SupervisorParams {
   double waypoint_timeout_s = 25.0;  // abort when a waypoint is not reached in this time
   double resend_s = 3.0;      // resend the current goto when the drone is not flying it
   double takeoff_timeout_s = 15.0;
+  // After the landing, the drone must stand this close to the plan's landing point (horizontally)
+  // and at its height for "landed at the top". A drone that slid off a tread or was pushed down
+  // the stairs on touch-down is told as such; 0.3 m is the mission's own success radius.
+  double landed_within_m = 0.3;
+  double landed_height_within_m = 0.15;
   ExploreParams explore;
   ApproachParams approach;
 };
@@ -104,7 +109,8 @@ class Supervisor {
   // Goal the drone is sent to now (for the map), if any.
   std::optional<Eigen::Vector3d> current_goal() const;
   const SupervisorParams& params() const { return p_; }
-  bool landed_at_goal() const { return phase_ == Phase::kDone; }
+  // Done, and the drone's own position after the landing is at the landing point.
+  bool landed_at_goal() const { return phase_ == Phase::kDone && landed_at_goal_; }
 
  private:
   void set_phase(Phase ph, const std::string& status);
@@ -131,6 +137,7 @@ class Supervisor {
   bool land_pending_ = false;
   bool abort_hold_pending_ = false;
   std::optional<ApproachPlan> plan_;
+  bool landed_at_goal_ = false;
   double now_ = 0.0;
   VehicleView last_;
 };

@@ -20,6 +20,7 @@ struct FakeDrone {
   bool frozen = false;  // ignores gotos (a drone that refuses)
   int gotos = 0, holds = 0, lands = 0, takeoffs = 0;
   double ground_z = 0.0;
+  Eigen::Vector3d land_drift = Eigen::Vector3d::Zero();  // horizontal drift while landing [m/s]
 
   FakeDrone() {
     v.connected = true;
@@ -58,6 +59,7 @@ struct FakeDrone {
   void advance(double dt) {
     v.t_s += dt;
     if (v.mode == FlightMode::kLand) {
+      v.p_world += land_drift * dt;
       v.p_world.z() = std::max(ground_z, v.p_world.z() - 0.5 * dt);
       if (v.p_world.z() <= ground_z) v.mode = FlightMode::kDisarmed;
       return;
@@ -142,6 +144,34 @@ TEST(Supervisor, PromptWaitsForTheOperatorThenFliesToTheTopAndHolds) {
   EXPECT_EQ(s.phase(), Phase::kDone);
   EXPECT_EQ(d.lands, 1);
   EXPECT_NEAR((d.v.p_world - Eigen::Vector3d(4.11, 0.0, 1.36)).norm(), 0.0, 0.15);
+  EXPECT_TRUE(s.landed_at_goal());
+  EXPECT_EQ(s.status(), "landed at the top");
+}
+
+TEST(Supervisor, ALandingThatEndsDownTheStairsIsNotCalledAtTheTop) {
+  // As in the 35-degree off-axis scene: the drone touched a tread, slid back off it and came
+  // down on the floor 1.4 m away. Its own position says so; the mission must not claim the top.
+  SupervisorParams p;
+  p.auto_consent = true;
+  p.auto_land = true;
+  Supervisor s(p);
+  FakeDrone d;
+  std::string why;
+  ASSERT_TRUE(s.start(d.v, why));
+  auto locked = [](double t) -> std::optional<LockedTarget> {
+    if (t < 4.0) return std::nullopt;
+    return target_at(Eigen::Vector3d(2.5, 1.0, 0.6), 3);
+  };
+  d.ground_z = 0.0;  // the floor, not the tread the plan lands on
+  d.land_drift = Eigen::Vector3d(-0.6, -0.3, 0.0);
+  run(s, d, 60, [&] { return s.phase() == Phase::kDone; }, locked);
+  ASSERT_EQ(s.phase(), Phase::kDone);
+  EXPECT_FALSE(s.landed_at_goal());
+  EXPECT_NE(s.status().find("not at the top"), std::string::npos) << s.status();
+  EXPECT_NE(s.status().find("below"), std::string::npos) << s.status();
+  // Reset forgets it.
+  s.reset();
+  EXPECT_FALSE(s.landed_at_goal());
 }
 
 TEST(Supervisor, AutoConsentGoesAndLandsWithoutAsking) {
