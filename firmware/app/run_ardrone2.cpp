@@ -20,6 +20,7 @@
 #include "firmware/app/sim_channels.hpp"
 #include "firmware/hal/linux/device_ops.hpp"
 #include "firmware/hal/posix/posix_hal.hpp"
+#include "firmware/sensors/calibration_file.hpp"
 
 namespace sp::app {
 
@@ -443,6 +444,8 @@ void print_usage(std::FILE* out) {
                "  --udp-port N     MAVLink port to listen on (default 14555)\n"
                "  --peer HOST[:P]  also send telemetry there from the start (default port 14550)\n"
                "  --signing-key FILE  the 32-byte MAVLink signing key as 64 hex digits (docs/link.md)\n"
+               "  --navboard-calibration FILE  IMU, magnetometer and sonar constants written by\n"
+               "                   `stairpilot calibrate imu` (docs/calibration.md); default: built-in\n"
                "  --no-link        no MAVLink endpoint (bench tests)\n"
                "  --run-for S      stop after S seconds\n"
                "  --log DIR        record the flight log in DIR (docs/flight-log.md; default\n"
@@ -610,6 +613,21 @@ int run_ardrone2(const Ardrone2Options& opt, VisionHook* vision, LinkHook* link)
   static Ardrone2Board board(hal::system_device_ops());
   install_signal_handlers();
   char msg[512];
+  // The calibration before any device: a bad file stops here, with the drone untouched. The
+  // barometer's constants are not in it; the navboard gives them at start-up (loop.init).
+  if (opt.navboard_calibration != nullptr) {
+    const sensors::CalibrationFileResult r = sensors::load_navboard_calibration(opt.navboard_calibration, stack.navboard_calibration());
+    if (!r.ok) {
+      std::fprintf(stderr, "stairpilot-fw: %s\n", r.message);
+      return 2;
+    }
+    const sensors::NavboardCalibration& c = stack.navboard_calibration();
+    std::fprintf(stderr, "stairpilot-fw: navboard calibration from %s:%s%s%s%s%s%s\n", opt.navboard_calibration,
+                 r.sections & sensors::kCalGyro ? " gyro" : "", r.sections & sensors::kCalAccel ? " accel" : "",
+                 r.sections & sensors::kCalMag ? (c.mag_trusted ? " mag (trusted)" : " mag (not trusted)") : "",
+                 r.sections & sensors::kCalSonar ? " sonar" : "", r.sections & sensors::kCalImuTemperature ? " imu_temperature" : "",
+                 r.sections == 0 ? " no sections (defaults kept)" : "");
+  }
   if (!board.open(opt, msg, sizeof msg)) {
     std::fprintf(stderr, "stairpilot-fw: %s", msg);
     return 1;
@@ -740,6 +758,8 @@ int run_ardrone2_cli(int argc, char** argv) {
       }
     } else if (std::strcmp(a, "--signing-key") == 0 && has_value) {
       opt.signing_key_file = argv[++i];
+    } else if (std::strcmp(a, "--navboard-calibration") == 0 && has_value) {
+      opt.navboard_calibration = argv[++i];
     } else if (std::strcmp(a, "--log") == 0 && has_value) {
       opt.log_dir = argv[++i];
     } else if (std::strcmp(a, "--no-log") == 0) {

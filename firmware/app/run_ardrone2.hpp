@@ -238,6 +238,8 @@ struct Ardrone2Options {
   const char* peer_host = nullptr;    // also send telemetry there from the start
   std::uint16_t peer_port = 14550;
   const char* signing_key_file = nullptr;  // 64 hex digits (docs/link.md); without it nothing signed is accepted
+  // `stairpilot calibrate imu`'s file (docs/calibration.md); null: the firmware's defaults.
+  const char* navboard_calibration = nullptr;
   // The flight log's folder (docs/flight-log.md). Null: FlightRecorder::kDroneLogDir when its
   // /data/video partition exists (so a test on a host never creates /data), else no log.
   const char* log_dir = nullptr;

@@ -560,6 +560,57 @@ TEST(HardwarePtys, ABadSigningKeyFileStopsTheProgramBeforeAnythingStarts) {
   EXPECT_TRUE(rig.boards.navboard_commands.empty()) << "the navboard was not touched";
 }
 
+std::string write_file(const std::string& name, const std::string& text) {
+  const std::string path = std::string(SP_BINARY_DIR) + "/" + name;
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return {};
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+  return path;
+}
+
+TEST(HardwarePtys, ANavboardCalibrationFileIsReadBeforeTheLoopStarts) {
+  Rig rig(without_reset_line());
+  ASSERT_TRUE(rig.open());
+  const std::string cal = write_file("hardware_navboard_calibration.json",
+                                     "{\"format\": \"stairpilot-navboard-calibration\", \"version\": 1,\n"
+                                     " \"gyro\": {\"bias_lsb\": [31.5, -32.0, 2.5]},\n"
+                                     " \"sonar\": {\"offset_lsb\": 880, \"scale_m_per_lsb\": 0.00047}}\n");
+  ASSERT_FALSE(cal.empty());
+  ::testing::internal::CaptureStderr();
+  const int rc = run_cli({"ardrone2", "--navboard", rig.boards.navboard_path(), "--gpio", "none", "--no-motors", "--i2c",
+                          "none", "--front", "none", "--bottom", "none", "--no-link", "--no-realtime", "--no-log",
+                          "--navboard-calibration", cal, "--run-for", "0.5"});
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  rig.boards.stop();
+  EXPECT_EQ(rc, 0) << err;
+  EXPECT_NE(err.find("navboard calibration from " + cal + ": gyro sonar"), std::string::npos) << err;
+  EXPECT_EQ(rig.boards.navboard_commands, (std::vector<std::uint8_t>{0x02, 0x17, 0x01, 0x02}));
+}
+
+TEST(HardwarePtys, ABadNavboardCalibrationFileStopsTheProgramBeforeAnythingStarts) {
+  Rig rig(without_reset_line());
+  ASSERT_TRUE(rig.open());
+  // A misspelt field must not silently leave the default in place.
+  const std::string cal = write_file("hardware_bad_calibration.json",
+                                     "{\"format\": \"stairpilot-navboard-calibration\", \"version\": 1,\n"
+                                     " \"gyro\": {\"bais_lsb\": [31.5, -32.0, 2.5]}}\n");
+  ASSERT_FALSE(cal.empty());
+  for (const std::string& path : {cal, std::string(SP_BINARY_DIR) + "/no-such-calibration.json"}) {
+    SCOPED_TRACE(path);
+    ::testing::internal::CaptureStderr();
+    const int rc = run_cli({"ardrone2", "--navboard", rig.boards.navboard_path(), "--gpio", "none", "--no-motors", "--i2c",
+                            "none", "--front", "none", "--bottom", "none", "--no-link", "--no-realtime", "--no-log",
+                            "--navboard-calibration", path});
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(rc, 2) << err;
+    EXPECT_NE(err.find(path), std::string::npos) << "the message names the file: " << err;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  rig.boards.stop();
+  EXPECT_TRUE(rig.boards.navboard_commands.empty()) << "the navboard was not touched";
+}
+
 TEST(Ardrone2Cli, BadArgumentsAreRefusedWithExitCode2) {
   EXPECT_EQ(run_cli({"ardrone2", "--help"}), 0);
   EXPECT_EQ(run_cli({"ardrone2", "--bogus"}), 2);
@@ -568,6 +619,7 @@ TEST(Ardrone2Cli, BadArgumentsAreRefusedWithExitCode2) {
   EXPECT_EQ(run_cli({"ardrone2", "--udp-port", "70000"}), 2);
   EXPECT_EQ(run_cli({"ardrone2", "--peer", ":14550"}), 2);
   EXPECT_EQ(run_cli({"ardrone2", "--navboard"}), 2) << "a missing value";
+  EXPECT_EQ(run_cli({"ardrone2", "--navboard-calibration"}), 2) << "a missing value";
 }
 
 TEST(Ardrone2Cli, AMissingNavboardIsExitCode1) {
