@@ -623,9 +623,10 @@ int run_ardrone2(const Ardrone2Options& opt, VisionHook* vision, LinkHook* link)
     }
     const sensors::NavboardCalibration& c = stack.navboard_calibration();
     std::fprintf(stderr, "stairpilot-fw: navboard calibration from %s:%s%s%s%s%s%s\n", opt.navboard_calibration,
-                 r.sections & sensors::kCalGyro ? " gyro" : "", r.sections & sensors::kCalAccel ? " accel" : "",
-                 r.sections & sensors::kCalMag ? (c.mag_trusted ? " mag (trusted)" : " mag (not trusted)") : "",
-                 r.sections & sensors::kCalSonar ? " sonar" : "", r.sections & sensors::kCalImuTemperature ? " imu_temperature" : "",
+                 (r.sections & sensors::kCalGyro) ? " gyro" : "", (r.sections & sensors::kCalAccel) ? " accel" : "",
+                 (r.sections & sensors::kCalMag) ? (c.mag_trusted ? " mag (trusted)" : " mag (not trusted)") : "",
+                 (r.sections & sensors::kCalSonar) ? " sonar" : "",
+                 (r.sections & sensors::kCalImuTemperature) ? " imu_temperature" : "",
                  r.sections == 0 ? " no sections (defaults kept)" : "");
   }
   if (!board.open(opt, msg, sizeof msg)) {
