@@ -8,7 +8,7 @@ if(NOT TARGET sp_host_link)
 endif()
 sp_host_library(sp_deploy
   SOURCES net.cpp md5.cpp telnet_shell.cpp ftp_client.cpp local_tools.cpp remote_layout.cpp deploy.cpp
-  DEPS sp_host_link nlohmann_json::nlohmann_json)
+  DEPS sp_host_link sp_sensors nlohmann_json::nlohmann_json)
 
 sp_command(NAME deploy FUNCTION sp_cmd_deploy
   SUMMARY "put stairpilot-fw on the drone over FTP/telnet, start it, check its signed heartbeat; --restore"

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "firmware/sensors/calibration_file.hpp"
 #include "host/deploy/ftp_client.hpp"
 #include "host/deploy/local_tools.hpp"
 #include "host/deploy/md5.hpp"
@@ -308,9 +309,26 @@ int Session::prepare() {
   std::string config_bytes;
   if (!o_.config.empty() && !read_whole(o_.config, config_bytes)) return bad_input("cannot read config '" + o_.config + "'");
 
+  // The calibration is checked here with the firmware's own parser, so that a bad file is refused
+  // before anything on the drone changes instead of stopping the firmware at its start.
+  std::string calibration_bytes;
+  if (!o_.navboard_calibration.empty()) {
+    if (!read_whole(o_.navboard_calibration, calibration_bytes))
+      return bad_input("cannot read the navboard calibration '" + o_.navboard_calibration + "'");
+    sp::sensors::NavboardCalibration scratch;
+    const sp::sensors::CalibrationFileResult r =
+        sp::sensors::parse_navboard_calibration(calibration_bytes.data(), calibration_bytes.size(), scratch);
+    if (!r.ok)
+      return bad_input("the navboard calibration '" + o_.navboard_calibration + "' is not valid: " +
+                       (r.line > 0 ? "line " + std::to_string(r.line) + ": " : std::string()) + r.message);
+  }
+
   std::string args = o_.fw_args.empty() ? (o_.link_only ? kLinkOnlyFwArgs : kFlightFwArgs) : o_.fw_args;
+  if (o_.fw_args.empty() && !o_.link_only && !o_.navboard_calibration.empty()) args += " --navboard-calibration {calibration}";
   if (args.find("{config}") != std::string::npos && o_.config.empty())
     return bad_input("the firmware arguments use {config} but no --config was given");
+  if (args.find("{calibration}") != std::string::npos && o_.navboard_calibration.empty())
+    return bad_input("the firmware arguments use {calibration} but no --navboard-calibration was given");
   const std::string fw_command = expand_fw_args(args, l_, o_.mavlink_port);
   note("firmware command: stairpilot-fw " + fw_command);
 
@@ -327,6 +345,8 @@ int Session::prepare() {
   add("start.sh", l_.start, start_script(l_, o_.launcher, fw_command), "755");
   add("stairpilot-boot.sh", l_.boot_hook, boot_hook_script(l_, o_.boot_delay_s), "755");
   if (!o_.config.empty()) add("stairpilot.conf", l_.config, config_bytes, "644");
+  if (!o_.navboard_calibration.empty())
+    add("navboard-calibration.json", l_.calibration, calibration_bytes, "644");
   add("mavlink.key", l_.key, trim(key_text) + "\n", "600");
   return kExitOk;
 }

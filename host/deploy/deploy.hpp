@@ -22,6 +22,7 @@ struct DeployOptions {
   std::string key_file;              // MAVLink signing key (64 hex digits)
   std::string firmware;              // ARM stairpilot-fw; empty: build the drone preset
   std::string config;                // optional file uploaded as stairpilot.conf
+  std::string navboard_calibration;  // optional `stairpilot calibrate imu` file, checked, uploaded, given to the firmware
   std::string fw_args;               // firmware arguments; empty: the default for the mode
   std::string remote_root = "/";     // tests: a folder laid out like the drone's root
   std::string launcher;              // tests: prefix for the firmware command (qemu-arm ...)

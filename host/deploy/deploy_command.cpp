@@ -28,6 +28,9 @@ int sp_cmd_deploy(int argc, char** argv) {
   app.add_option("--firmware", o.firmware, "ARM stairpilot-fw to deploy (default: build the drone preset)");
   app.add_option("--build-dir", o.build_dir, "drone build folder (default: <source>/build/drone)");
   app.add_option("--config", o.config, "file to upload as /data/video/stairpilot/stairpilot.conf");
+  app.add_option("--navboard-calibration", o.navboard_calibration,
+                 "`stairpilot calibrate imu` file: checked, uploaded and given to the firmware "
+                 "(--navboard-calibration {calibration}, added to the default flight arguments)");
   app.add_flag("--autostart", o.autostart, "also start stairpilot-fw at boot (reversible hook in /bin/check_update.sh)");
   app.add_flag("--restore", o.restore, "put the drone back to stock: boot script, files, Parrot's program");
   app.add_flag("--keep-logs", o.keep_logs, "with --restore: keep /data/video/stairpilot/logs");
@@ -36,7 +39,7 @@ int sp_cmd_deploy(int argc, char** argv) {
   app.add_flag("--link-only", o.link_only,
                "start the firmware with --link-only (MAVLink only, nothing flies): a first check of a deployment");
   app.add_option("--fw-args", o.fw_args,
-                 "firmware arguments; {key} {config} {port} {dir} {logs} are replaced (default: '" +
+                 "firmware arguments; {key} {config} {calibration} {port} {dir} {logs} are replaced (default: '" +
                      std::string(sp::deploy::kFlightFwArgs) + "', with --link-only '" + sp::deploy::kLinkOnlyFwArgs + "')");
   app.add_option("--heartbeat-timeout", o.heartbeat_timeout_s, "seconds to wait for the signed heartbeat (30)");
   app.add_option("--command-timeout", o.command_timeout_s, "seconds one drone command may take (30)");

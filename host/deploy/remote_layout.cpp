@@ -10,6 +10,7 @@ RemoteLayout::RemoteLayout(const std::string& remote_root) {
   incoming = dir + "/.incoming";
   bin = dir + "/stairpilot-fw";
   config = dir + "/stairpilot.conf";
+  calibration = dir + "/navboard-calibration.json";
   start = dir + "/start.sh";
   boot_hook = dir + "/stairpilot-boot.sh";
   logs = dir + "/logs";
@@ -41,7 +42,8 @@ std::string shell_quote(const std::string& s) {
 
 std::string expand_fw_args(const std::string& fw_args, const RemoteLayout& l, std::uint16_t port) {
   const std::pair<const char*, std::string> subs[] = {
-      {"{key}", shell_quote(l.key)}, {"{config}", shell_quote(l.config)}, {"{port}", std::to_string(port)},
+      {"{key}", shell_quote(l.key)}, {"{config}", shell_quote(l.config)},
+      {"{calibration}", shell_quote(l.calibration)}, {"{port}", std::to_string(port)},
       {"{dir}", shell_quote(l.dir)}, {"{logs}", shell_quote(l.logs)}};
   std::string out = fw_args;
   for (const auto& [name, value] : subs) {

@@ -4,6 +4,7 @@
 //   /data/video/stairpilot/           (FTP: /stairpilot; /data/video is what FTP serves)
 //     stairpilot-fw                   the stripped static ARM binary
 //     stairpilot.conf                 the config given with --config (optional)
+//     navboard-calibration.json       the IMU calibration given with --navboard-calibration (optional)
 //     start.sh                        starts stairpilot-fw in the background, logs to logs/
 //     stairpilot-boot.sh              the boot hook's script (--autostart)
 //     logs/console.log                stairpilot-fw's stdout/stderr (flight logs go to logs/ too)
@@ -27,8 +28,8 @@ struct RemoteLayout {
   explicit RemoteLayout(const std::string& remote_root = "/");
 
   std::string root;  // "" for "/", otherwise without a trailing slash
-  std::string data_video, dir, incoming, bin, config, start, boot_hook, logs, console_log, run, fw_pid, boot_pid,
-      noautostart;
+  std::string data_video, dir, incoming, bin, config, calibration, start, boot_hook, logs, console_log, run, fw_pid,
+      boot_pid, noautostart;
   std::string key_dir, key, backup_dir, backup, backup_md5;
   std::string boot_script, boot_script_new, respawner;
   std::string ftp_dir, ftp_incoming;  // the same folders as the FTP server names them
@@ -37,7 +38,7 @@ struct RemoteLayout {
 // Single-quotes a word for sh: abc -> 'abc', it's -> 'it'\''s'.
 std::string shell_quote(const std::string& s);
 
-// The firmware's command line: `fw_args` with {key}, {config}, {port}, {dir}, {logs} replaced by
+// The firmware's command line: `fw_args` with {key}, {config}, {calibration}, {port}, {dir}, {logs} replaced by
 // (quoted) drone paths and the MAVLink port. Unknown placeholders are left as they are.
 std::string expand_fw_args(const std::string& fw_args, const RemoteLayout& l, std::uint16_t port);
 

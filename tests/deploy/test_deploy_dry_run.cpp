@@ -32,6 +32,24 @@ TEST(DeployDryRun, PrintsTheStepsAndCommandsWithoutConnecting) {
   EXPECT_NE(r.out.find("\"dry_run\":true"), std::string::npos) << r.out;
 }
 
+TEST(DeployDryRun, ANavboardCalibrationIsUploadedAndGivenToTheFirmware) {
+  const std::string skip = firmware_skip_reason();
+  if (!skip.empty()) GTEST_SKIP() << skip;
+  std::string hex;
+  const std::string key = make_key_file("dry-cal", hex);
+  const std::string cal = ::testing::TempDir() + "/navboard-calibration.json";
+  write_text(cal, "{\"format\": \"stairpilot-navboard-calibration\", \"version\": 1,\n \"gyro\": {\"bias_lsb\": [31.5, -32, 2.5]}}\n");
+  const CommandRun r = run_deploy({"--drone", "127.0.0.1", "--telnet-port", "1", "--ftp-port", "1", "--key", key,
+                                   "--firmware", drone_firmware(), "--dry-run", "--navboard-calibration", cal});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* expected :
+       {"ftp STOR /stairpilot/.incoming/navboard-calibration.json (",
+        "firmware command: stairpilot-fw --hal ardrone2 --udp-port 14555 --signing-key '/data/stairpilot/mavlink.key' "
+        "--navboard-calibration '/data/video/stairpilot/navboard-calibration.json'"}) {
+    EXPECT_NE(r.err.find(expected), std::string::npos) << "missing '" << expected << "' in\n" << r.err;
+  }
+}
+
 TEST(DeployDryRun, WithoutFirmwareItShowsTheBuildCommands) {
   std::string hex;
   const std::string key = make_key_file("dry-build", hex);

@@ -180,6 +180,24 @@ TEST(DeployBadInput, MissingOrWrongFilesAreExitCode2) {
   r = run_deploy({"--drone", "127.0.0.1", "--firmware", "/no/such/fw", "--key", key});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("cannot read firmware '/no/such/fw'"), std::string::npos) << r.err;
+  // A calibration file the firmware would refuse is refused here, before any connection (these
+  // need the drone build's firmware, which is checked first).
+  if (firmware_skip_reason().empty()) {
+    const std::string bad_cal = ::testing::TempDir() + "/bad-calibration.json";
+    write_text(bad_cal, "{\"format\": \"stairpilot-navboard-calibration\", \"version\": 1,\n \"gyro\": {\"bais_lsb\": [1, 2, 3]}}\n");
+    r = run_deploy({"--drone", "127.0.0.1", "--firmware", drone_firmware(), "--key", key, "--navboard-calibration", bad_cal});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bais_lsb"), std::string::npos) << r.err;
+    r = run_deploy({"--drone", "127.0.0.1", "--firmware", drone_firmware(), "--key", key, "--navboard-calibration",
+                    "/no/such-calibration.json"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("/no/such-calibration.json"), std::string::npos) << r.err;
+    r = run_deploy({"--drone", "127.0.0.1", "--firmware", drone_firmware(), "--key", key, "--fw-args",
+                    "--hal ardrone2 --navboard-calibration {calibration}"});
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("no --navboard-calibration was given"), std::string::npos) << r.err;
+  }
   r = run_deploy({"--drone", "127.0.0.1", "--restore", "--autostart"});
   EXPECT_EQ(r.exit_code, 2);
   r = run_deploy({"--drone", "127.0.0.1", "--restore", "--remote-root", "relative/path"});

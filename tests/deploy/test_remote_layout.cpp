@@ -54,6 +54,8 @@ TEST(RemoteLayout, FirmwareArgumentsExpandToQuotedPaths) {
             "--link-only --udp-port 14555 --signing-key '/r o/data/stairpilot/mavlink.key'");
   EXPECT_EQ(expand_fw_args("--log {logs} --c {config} {unknown}", l, 1),
             "--log '/r o/data/video/stairpilot/logs' --c '/r o/data/video/stairpilot/stairpilot.conf' {unknown}");
+  EXPECT_EQ(expand_fw_args("--navboard-calibration {calibration}", l, 1),
+            "--navboard-calibration '/r o/data/video/stairpilot/navboard-calibration.json'");
 }
 
 TEST(RemoteLayout, GeneratedScriptsAreValidShell) {
