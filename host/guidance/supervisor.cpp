@@ -48,6 +48,7 @@ const char* action_name(ActionKind k) {
 }
 
 void Supervisor::set_phase(Phase ph, const std::string& status) {
+  if (ph == Phase::kLanding && phase_ != Phase::kLanding) landing_low_.reset();
   phase_ = ph;
   status_ = status;
   phase_t_ = now_;
@@ -284,6 +285,8 @@ std::vector<Action> Supervisor::step(const VehicleView& v, const std::optional<L
       }
       break;
     case Phase::kLanding:
+      if (v.mode == FlightMode::kLand && v.position_valid && (!landing_low_ || v.p_world.z() < landing_low_->z()))
+        landing_low_ = v.p_world;
       if (v.in_air() && v.mode != FlightMode::kLand && v.t_s - phase_t_ > p_.resend_s) {
         out.push_back(Action{ActionKind::kLand, {}, NAN, "land (again)"});
         phase_t_ = v.t_s;
@@ -293,7 +296,7 @@ std::vector<Action> Supervisor::step(const VehicleView& v, const std::optional<L
           set_phase(Phase::kIdle, "landed");
           break;
         }
-        const Eigen::Vector3d d = v.p_world - plan_->land_point;
+        const Eigen::Vector3d d = landing_low_.value_or(v.p_world) - plan_->land_point;
         const double off = d.head<2>().norm();
         landed_at_goal_ = off <= p_.landed_within_m && std::abs(d.z()) <= p_.landed_height_within_m;
         if (landed_at_goal_) {

@@ -71,11 +71,15 @@ struct SupervisorParams {
   double waypoint_timeout_s = 25.0;  // abort when a waypoint is not reached in this time
   double resend_s = 3.0;      // resend the current goto when the drone is not flying it
   double takeoff_timeout_s = 15.0;
-  // After the landing, the drone must stand this close to the plan's landing point (horizontally)
-  // and at its height for "landed at the top". A drone that slid off a tread or was pushed down
-  // the stairs on touch-down is told as such; 0.3 m is the mission's own success radius.
+  // After the landing, the drone must have come down this close to the plan's landing point
+  // (horizontally) and at its height for "landed at the top". A drone that slid off a tread or
+  // was pushed down the stairs on touch-down is told as such; 0.3 m is the mission's own success
+  // radius. The height allows for the detected top's own height error (up to ~0.2 m in the
+  // mission table). What counts is the lowest point of the landing, not the position after the
+  // disarm: on the ground the sonar's readings, and with them the estimated height, are not
+  // trustworthy (in simulation the estimate jumped 1.2 m up once the motors stopped).
   double landed_within_m = 0.3;
-  double landed_height_within_m = 0.15;
+  double landed_height_within_m = 0.25;
   ExploreParams explore;
   ApproachParams approach;
 };
@@ -138,6 +142,7 @@ class Supervisor {
   bool abort_hold_pending_ = false;
   std::optional<ApproachPlan> plan_;
   bool landed_at_goal_ = false;
+  std::optional<Eigen::Vector3d> landing_low_;  // lowest position seen while the drone was landing
   double now_ = 0.0;
   VehicleView last_;
 };

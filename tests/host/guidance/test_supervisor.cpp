@@ -21,6 +21,7 @@ struct FakeDrone {
   int gotos = 0, holds = 0, lands = 0, takeoffs = 0;
   double ground_z = 0.0;
   Eigen::Vector3d land_drift = Eigen::Vector3d::Zero();  // horizontal drift while landing [m/s]
+  double disarm_z_jump = 0.0;  // the estimated height after the disarm (sonar on the ground)
 
   FakeDrone() {
     v.connected = true;
@@ -61,7 +62,10 @@ struct FakeDrone {
     if (v.mode == FlightMode::kLand) {
       v.p_world += land_drift * dt;
       v.p_world.z() = std::max(ground_z, v.p_world.z() - 0.5 * dt);
-      if (v.p_world.z() <= ground_z) v.mode = FlightMode::kDisarmed;
+      if (v.p_world.z() <= ground_z) {
+        v.mode = FlightMode::kDisarmed;
+        v.p_world.z() += disarm_z_jump;
+      }
       return;
     }
     if (!v.in_air()) return;
@@ -172,6 +176,29 @@ TEST(Supervisor, ALandingThatEndsDownTheStairsIsNotCalledAtTheTop) {
   // Reset forgets it.
   s.reset();
   EXPECT_FALSE(s.landed_at_goal());
+}
+
+TEST(Supervisor, AHeightThatJumpsAfterTheDisarmDoesNotUndoALandingAtTheTop) {
+  // In simulation the estimated height jumped 1.2 m up once the drone stood on the top and its
+  // motors stopped (the sonar on the ground); the landing itself was 7 cm from the top.
+  SupervisorParams p;
+  p.auto_consent = true;
+  p.auto_land = true;
+  Supervisor s(p);
+  FakeDrone d;
+  std::string why;
+  ASSERT_TRUE(s.start(d.v, why));
+  auto locked = [](double t) -> std::optional<LockedTarget> {
+    if (t < 4.0) return std::nullopt;
+    return target_at(Eigen::Vector3d(2.5, 1.0, 1.0), 6);
+  };
+  d.ground_z = 1.0;
+  d.disarm_z_jump = 1.2;
+  run(s, d, 60, [&] { return s.phase() == Phase::kDone; }, locked);
+  ASSERT_EQ(s.phase(), Phase::kDone);
+  EXPECT_GT(d.v.p_world.z(), 2.1) << "the fake's jump happened";
+  EXPECT_TRUE(s.landed_at_goal()) << s.status();
+  EXPECT_EQ(s.status(), "landed at the top");
 }
 
 TEST(Supervisor, AutoConsentGoesAndLandsWithoutAsking) {
