@@ -99,6 +99,24 @@ void run(Supervisor& s, FakeDrone& d, double max_s, const std::function<bool()>&
   }
 }
 
+// The auto-consent, auto-land mission of simulation and tests: the staircase top appears at
+// 4 s; runs until done (or 60 s).
+SupervisorParams auto_mission() {
+  SupervisorParams p;
+  p.auto_consent = true;
+  p.auto_land = true;
+  return p;
+}
+void fly_auto_mission(Supervisor& s, FakeDrone& d, const Eigen::Vector3d& top, int steps) {
+  std::string why;
+  ASSERT_TRUE(s.start(d.v, why)) << why;
+  auto locked = [&](double t) -> std::optional<LockedTarget> {
+    if (t < 4.0) return std::nullopt;
+    return target_at(top, steps);
+  };
+  run(s, d, 60, [&] { return s.phase() == Phase::kDone; }, locked);
+}
+
 }  // namespace
 
 TEST(Supervisor, AutoConsentIsOffByDefault) {
@@ -155,20 +173,11 @@ TEST(Supervisor, PromptWaitsForTheOperatorThenFliesToTheTopAndHolds) {
 TEST(Supervisor, ALandingThatEndsDownTheStairsIsNotCalledAtTheTop) {
   // As in the 35-degree off-axis scene: the drone touched a tread, slid back off it and came
   // down on the floor 1.4 m away. Its own position says so; the mission must not claim the top.
-  SupervisorParams p;
-  p.auto_consent = true;
-  p.auto_land = true;
-  Supervisor s(p);
+  Supervisor s(auto_mission());
   FakeDrone d;
-  std::string why;
-  ASSERT_TRUE(s.start(d.v, why));
-  auto locked = [](double t) -> std::optional<LockedTarget> {
-    if (t < 4.0) return std::nullopt;
-    return target_at(Eigen::Vector3d(2.5, 1.0, 0.6), 3);
-  };
   d.ground_z = 0.0;  // the floor, not the tread the plan lands on
   d.land_drift = Eigen::Vector3d(-0.6, -0.3, 0.0);
-  run(s, d, 60, [&] { return s.phase() == Phase::kDone; }, locked);
+  fly_auto_mission(s, d, Eigen::Vector3d(2.5, 1.0, 0.6), 3);
   ASSERT_EQ(s.phase(), Phase::kDone);
   EXPECT_FALSE(s.landed_at_goal());
   EXPECT_NE(s.status().find("not at the top"), std::string::npos) << s.status();
@@ -181,20 +190,11 @@ TEST(Supervisor, ALandingThatEndsDownTheStairsIsNotCalledAtTheTop) {
 TEST(Supervisor, AHeightThatJumpsAfterTheDisarmDoesNotUndoALandingAtTheTop) {
   // In simulation the estimated height jumped 1.2 m up once the drone stood on the top and its
   // motors stopped (the sonar on the ground); the landing itself was 7 cm from the top.
-  SupervisorParams p;
-  p.auto_consent = true;
-  p.auto_land = true;
-  Supervisor s(p);
+  Supervisor s(auto_mission());
   FakeDrone d;
-  std::string why;
-  ASSERT_TRUE(s.start(d.v, why));
-  auto locked = [](double t) -> std::optional<LockedTarget> {
-    if (t < 4.0) return std::nullopt;
-    return target_at(Eigen::Vector3d(2.5, 1.0, 1.0), 6);
-  };
   d.ground_z = 1.0;
   d.disarm_z_jump = 1.2;
-  run(s, d, 60, [&] { return s.phase() == Phase::kDone; }, locked);
+  fly_auto_mission(s, d, Eigen::Vector3d(2.5, 1.0, 1.0), 6);
   ASSERT_EQ(s.phase(), Phase::kDone);
   EXPECT_GT(d.v.p_world.z(), 2.1) << "the fake's jump happened";
   EXPECT_TRUE(s.landed_at_goal()) << s.status();
@@ -202,19 +202,10 @@ TEST(Supervisor, AHeightThatJumpsAfterTheDisarmDoesNotUndoALandingAtTheTop) {
 }
 
 TEST(Supervisor, AutoConsentGoesAndLandsWithoutAsking) {
-  SupervisorParams p;
-  p.auto_consent = true;
-  p.auto_land = true;
-  Supervisor s(p);
+  Supervisor s(auto_mission());
   FakeDrone d;
-  std::string why;
-  ASSERT_TRUE(s.start(d.v, why));
-  auto locked = [](double t) -> std::optional<LockedTarget> {
-    if (t < 4.0) return std::nullopt;
-    return target_at(Eigen::Vector3d(2.5, 1.0, 1.0), 6);
-  };
   d.ground_z = 1.0;
-  run(s, d, 60, [&] { return s.phase() == Phase::kDone; }, locked);
+  fly_auto_mission(s, d, Eigen::Vector3d(2.5, 1.0, 1.0), 6);
   EXPECT_EQ(s.phase(), Phase::kDone);
   EXPECT_EQ(s.prompts_issued(), 1);
   EXPECT_NEAR(d.v.p_world.x(), 2.65, 0.15);
