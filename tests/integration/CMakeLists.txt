@@ -12,7 +12,7 @@ sp_test(test_closed_loop
 add_test(NAME mavlink_real_client_flies_the_simulated_drone
   COMMAND ${SP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/clients/mavlink_flight.py $<TARGET_FILE:stairpilot>
           ${CMAKE_SOURCE_DIR}/scenarios/gcs.yaml ${CMAKE_CURRENT_BINARY_DIR}/mavlink_flight)
-set_tests_properties(mavlink_real_client_flies_the_simulated_drone PROPERTIES LABELS "integration;python" TIMEOUT 180 COST 40)
+set_tests_properties(mavlink_real_client_flies_the_simulated_drone PROPERTIES LABELS "integration;python;realtime" TIMEOUT 180 COST 40)
 
 # The hardware backend through pseudo-terminals (tests/integration/hardware).
 add_subdirectory(hardware)
@@ -21,7 +21,7 @@ add_subdirectory(hardware)
 add_test(NAME ardrone_sdk_client_flies_the_simulated_drone
   COMMAND ${SP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/clients/ardrone_sdk_flight.py $<TARGET_FILE:stairpilot>
           ${CMAKE_SOURCE_DIR}/scenarios/gcs.yaml ${CMAKE_CURRENT_BINARY_DIR}/ardrone_sdk_flight)
-set_tests_properties(ardrone_sdk_client_flies_the_simulated_drone PROPERTIES LABELS "integration;node" TIMEOUT 180 COST 40
+set_tests_properties(ardrone_sdk_client_flies_the_simulated_drone PROPERTIES LABELS "integration;node;realtime" TIMEOUT 180 COST 40
                      SKIP_RETURN_CODE 77)
 
 # Load on the link: 600 datagrams/s of unsigned, wrongly signed, replayed and garbage MAVLink for
@@ -29,4 +29,4 @@ set_tests_properties(ardrone_sdk_client_flies_the_simulated_drone PROPERTIES LAB
 add_test(NAME mavlink_flood_leaves_the_control_loop_alone
   COMMAND ${SP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/clients/mavlink_flood.py $<TARGET_FILE:stairpilot>
           ${CMAKE_SOURCE_DIR}/scenarios/hover.yaml ${CMAKE_CURRENT_BINARY_DIR}/mavlink_flood)
-set_tests_properties(mavlink_flood_leaves_the_control_loop_alone PROPERTIES LABELS "integration;python" TIMEOUT 300 COST 110)
+set_tests_properties(mavlink_flood_leaves_the_control_loop_alone PROPERTIES LABELS "integration;python;realtime" TIMEOUT 300 COST 110)

@@ -13,9 +13,12 @@ in the no-stairs scenes, zero "go?" prompts.
   --set full|subset  full: 10 stair variants + every no-stairs scene; subset (ctest): 1 + 1
   --out FILE         all reports as JSON
   --check            exit 1 when the criteria are not met (the subset must pass every run)
+  --jobs N           runs at the same time (default 1). Each run is real time and uses about a
+                     quarter of this 2-core machine, so ctest's subset flies its two at once.
 Prints a markdown table. Each run takes 1-4 minutes.
 """
 import argparse
+import concurrent.futures
 import json
 import os
 import subprocess
@@ -79,18 +82,24 @@ def main():
     ap.add_argument("--out")
     ap.add_argument("--check", action="store_true")
     ap.add_argument("--timeout", type=float, default=420.0, help="per run [s]")
+    ap.add_argument("--jobs", type=int, default=1, help="runs at the same time")
     a = ap.parse_args()
+    if a.jobs < 1:
+        sys.exit(f"mission_table: --jobs must be at least 1, not {a.jobs}")
     if not os.access(a.stairpilot, os.X_OK):
         sys.exit(f"mission_table: '{a.stairpilot}' is not an executable")
     stairs = STAIRS if a.set == "full" else STAIRS[:1]
     nostairs = NO_STAIRS if a.set == "full" else NO_STAIRS[:1]
-    rows = []
-    for scene, seed in stairs + nostairs:
+    def fly(job):
+        scene, seed = job
         print(f"mission: {Path(scene).stem} seed {seed} ...", file=sys.stderr, flush=True)
         r = run_one(a.stairpilot, scene, seed, a.timeout)
-        rows.append(r)
-        print(f"mission:   {r.get('phase')} error {fmt(r.get('final_error_m'), 3)} m, prompts {r.get('go_prompts')}, "
-              f"crashed {r.get('crashed')}, {r['wall_s']:.0f} s", file=sys.stderr, flush=True)
+        print(f"mission:   {Path(scene).stem} seed {seed}: {r.get('phase')} error {fmt(r.get('final_error_m'), 3)} m, "
+              f"prompts {r.get('go_prompts')}, crashed {r.get('crashed')}, {r['wall_s']:.0f} s", file=sys.stderr, flush=True)
+        return r
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        rows = list(pool.map(fly, stairs + nostairs))  # map keeps the table's order
     print("| scene | seed | stairs | phase | go? prompts | 3D targets | target err [m] | final err [m] | crashed | reached | time [s] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:

@@ -6,7 +6,8 @@ usage: mavlink_flood.py STAIRPILOT SCENARIO WORKDIR [--seconds 60]
 
 "Normal" is the drone's own telemetry, about 60 messages/s (docs/link.md); the flood sends 600/s:
 unsigned ARM/TAKEOFF/goto commands, frames signed with a wrong key, replays of one signed frame,
-and garbage bytes. Two runs of the same hover scenario in real time, one quiet and one flooded:
+and garbage bytes. Two runs of the same hover scenario in real time and at the same time (so that
+both see the same load from the rest of the machine), one quiet and one flooded:
   - nothing crashes (both reports, no simulated crash, the firmware answered every tick);
   - memory stays bounded: the simulator process's RSS (it holds the firmware in-process) grows by
     less than 5 MB over the flood;
@@ -58,7 +59,7 @@ def rss_kb(pid):
 def run(stairpilot, scenario, work, name, seconds, flood):
     port = free_port()
     drone_port = free_port()
-    key_file = os.path.join(work, "key")
+    key_file = os.path.join(work, f"{name}.key")
     with open(key_file, "w") as f:
         f.write(os.urandom(32).hex() + "\n")
     report = os.path.join(work, f"{name}.json")
@@ -130,8 +131,20 @@ def main():
     if "--seconds" in sys.argv:
         seconds = int(sys.argv[sys.argv.index("--seconds") + 1])
     os.makedirs(work, exist_ok=True)
-    quiet, _, _ = run(stairpilot, scenario, work, "quiet", 30, False)
-    loud, stats, errors = run(stairpilot, scenario, work, "flood", seconds, True)
+    # The quiet and the flooded drone fly at the same time, so both see the same load from
+    # whatever else runs on the machine: the comparison is then about the flood alone.
+    results = {}
+
+    def fly(name, flood):
+        results[name] = run(stairpilot, scenario, work, name, seconds, flood)
+
+    runs = [threading.Thread(target=fly, args=("quiet", False)), threading.Thread(target=fly, args=("flood", True))]
+    for t in runs:
+        t.start()
+    for t in runs:
+        t.join()
+    quiet = results.get("quiet", (None,))[0]
+    loud, stats, errors = results.get("flood", (None, {"sent": 0, "rss": []}, 0))
     check(quiet is not None and loud is not None, "both runs wrote their reports")
     if not quiet or not loud:
         sys.exit(1)
