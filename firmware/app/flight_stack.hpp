@@ -103,6 +103,10 @@ class FlightStack {
   // The latest valid navboard packet as received (the SDK server's raw_measures).
   const sensors::NavboardRaw& last_navboard_raw() const { return last_raw_; }
   sensors::NavboardCalibration& navboard_calibration() { return calibration_; }
+  // Yaw from the magnetometer (FlightStackConfig::use_mag). Only samples of a trusted calibration
+  // carry mag_valid, so this alone never lets an uncalibrated magnetometer steer the heading.
+  void set_use_mag(bool on) { cfg_.use_mag = on; }
+  bool use_mag() const { return cfg_.use_mag; }
   ParamRegistry& params() { return params_; }
   const control::AttitudeCommand& last_command() const { return cmd_; }
   const control::MotorOutput& last_motors() const { return motors_; }

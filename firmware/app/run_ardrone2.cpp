@@ -446,6 +446,7 @@ void print_usage(std::FILE* out) {
                "  --signing-key FILE  the 32-byte MAVLink signing key as 64 hex digits (docs/link.md)\n"
                "  --navboard-calibration FILE  IMU, magnetometer and sonar constants written by\n"
                "                   `stairpilot calibrate imu` (docs/calibration.md); default: built-in\n"
+               "  --use-mag        yaw from the magnetometer; needs that file's trusted \"mag\" section\n"
                "  --no-link        no MAVLink endpoint (bench tests)\n"
                "  --run-for S      stop after S seconds\n"
                "  --log DIR        record the flight log in DIR (docs/flight-log.md; default\n"
@@ -629,6 +630,17 @@ int run_ardrone2(const Ardrone2Options& opt, VisionHook* vision, LinkHook* link)
                  (r.sections & sensors::kCalImuTemperature) ? " imu_temperature" : "",
                  r.sections == 0 ? " no sections (defaults kept)" : "");
   }
+  if (opt.use_mag) {
+    if (opt.navboard_calibration == nullptr || !stack.navboard_calibration().mag_trusted) {
+      std::fprintf(stderr, "stairpilot-fw: --use-mag needs a --navboard-calibration file with a trusted \"mag\" section "
+                           "(`stairpilot calibrate imu` writes one from a rotation recording, docs/calibration.md)%s%s\n",
+                   opt.navboard_calibration != nullptr ? "; not so in " : "",
+                   opt.navboard_calibration != nullptr ? opt.navboard_calibration : "");
+      return 2;
+    }
+    std::fprintf(stderr, "stairpilot-fw: yaw from the magnetometer (--use-mag)\n");
+  }
+  stack.set_use_mag(opt.use_mag);
   if (!board.open(opt, msg, sizeof msg)) {
     std::fprintf(stderr, "stairpilot-fw: %s", msg);
     return 1;
@@ -761,6 +773,8 @@ int run_ardrone2_cli(int argc, char** argv) {
       opt.signing_key_file = argv[++i];
     } else if (std::strcmp(a, "--navboard-calibration") == 0 && has_value) {
       opt.navboard_calibration = argv[++i];
+    } else if (std::strcmp(a, "--use-mag") == 0) {
+      opt.use_mag = true;
     } else if (std::strcmp(a, "--log") == 0 && has_value) {
       opt.log_dir = argv[++i];
     } else if (std::strcmp(a, "--no-log") == 0) {

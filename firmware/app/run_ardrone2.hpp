@@ -240,6 +240,9 @@ struct Ardrone2Options {
   const char* signing_key_file = nullptr;  // 64 hex digits (docs/link.md); without it nothing signed is accepted
   // `stairpilot calibrate imu`'s file (docs/calibration.md); null: the firmware's defaults.
   const char* navboard_calibration = nullptr;
+  // Yaw from the magnetometer: refused (exit 2) unless that calibration has a trusted "mag"
+  // section, because a heading from hard-iron-distorted fields turns the drone off its course.
+  bool use_mag = false;
   // The flight log's folder (docs/flight-log.md). Null: FlightRecorder::kDroneLogDir when its
   // /data/video partition exists (so a test on a host never creates /data), else no log.
   const char* log_dir = nullptr;

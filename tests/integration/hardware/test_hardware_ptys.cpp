@@ -13,6 +13,7 @@
 // alone is selected; one byte to 0xA0 while all are), and records which lines were selected
 // when each byte arrived.
 #include <fcntl.h>
+#include <poll.h>
 #include <pty.h>
 #include <termios.h>
 #include <unistd.h>
@@ -108,6 +109,20 @@ class SimBoards {
     if (!running_) return;
     running_ = false;
     thread_.join();
+    // The program's last command (the stop it sends on exit) can still be on its way: the tty
+    // layer hands bytes to the master side asynchronously, and a loaded machine delays that
+    // beyond the thread's last read. Take what arrives within 100 ms of the last byte.
+    std::uint8_t buf[256];
+    pollfd p{nav_master_, POLLIN, 0};
+    while (::poll(&p, 1, 100) > 0) {
+      const ssize_t n = ::read(nav_master_, buf, sizeof buf);
+      if (n <= 0) break;
+      if (opt_.reset_line && gpio_.gpio_level(hal::ardrone2::kGpioNavboardReset) != 1) {
+        bytes_lost_in_reset += static_cast<std::size_t>(n);
+      } else {
+        navboard_commands.insert(navboard_commands.end(), buf, buf + n);
+      }
+    }
   }
   // The navboard stops talking (a failed board): nothing reaches the firmware.
   void silence_navboard(bool on) { silent_ = on; }
@@ -609,6 +624,58 @@ TEST(HardwarePtys, ABadNavboardCalibrationFileStopsTheProgramBeforeAnythingStart
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   rig.boards.stop();
   EXPECT_TRUE(rig.boards.navboard_commands.empty()) << "the navboard was not touched";
+}
+
+// --use-mag puts the magnetometer into the heading only with a calibration that trusts it: without
+// one, or with an untrusted "mag" section, the program stops before it touches the navboard.
+TEST(HardwarePtys, UseMagNeedsATrustedMagnetometerCalibration) {
+  const std::string mag_section =
+      " \"mag\": {\"offset_lsb\": [12, -40, 7], \"soft_iron_ut_per_lsb\": [[0.15, 0, 0], [0, 0.15, 0], [0, 0, 0.15]],\n"
+      "         \"trusted\": ";
+  const std::string untrusted = write_file("hardware_mag_untrusted.json",
+                                           "{\"format\": \"stairpilot-navboard-calibration\", \"version\": 1,\n" +
+                                               mag_section + "false}}\n");
+  const std::string trusted = write_file("hardware_mag_trusted.json",
+                                         "{\"format\": \"stairpilot-navboard-calibration\", \"version\": 1,\n" +
+                                             mag_section + "true}}\n");
+  ASSERT_FALSE(untrusted.empty());
+  ASSERT_FALSE(trusted.empty());
+  const std::vector<std::string> base = {"--gpio", "none", "--no-motors", "--i2c", "none", "--front", "none",
+                                         "--bottom", "none", "--no-link", "--no-realtime", "--no-log", "--use-mag"};
+  {
+    Rig rig(without_reset_line());
+    ASSERT_TRUE(rig.open());
+    for (const std::string& cal : {std::string(), untrusted}) {
+      SCOPED_TRACE(cal.empty() ? "no calibration file" : cal);
+      std::vector<std::string> args = {"ardrone2", "--navboard", rig.boards.navboard_path()};
+      args.insert(args.end(), base.begin(), base.end());
+      if (!cal.empty()) args.insert(args.end(), {"--navboard-calibration", cal});
+      ::testing::internal::CaptureStderr();
+      const int rc = run_cli(args);
+      const std::string err = ::testing::internal::GetCapturedStderr();
+      EXPECT_EQ(rc, 2) << err;
+      EXPECT_NE(err.find("--use-mag needs a --navboard-calibration file with a trusted \"mag\" section"), std::string::npos)
+          << err;
+      if (!cal.empty()) {
+        EXPECT_NE(err.find("not so in " + cal), std::string::npos) << "the message names the file: " << err;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    rig.boards.stop();
+    EXPECT_TRUE(rig.boards.navboard_commands.empty()) << "the navboard was not touched";
+  }
+  Rig rig(without_reset_line());
+  ASSERT_TRUE(rig.open());
+  std::vector<std::string> args = {"ardrone2", "--navboard", rig.boards.navboard_path()};
+  args.insert(args.end(), base.begin(), base.end());
+  args.insert(args.end(), {"--navboard-calibration", trusted, "--run-for", "0.5"});
+  ::testing::internal::CaptureStderr();
+  const int rc = run_cli(args);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  rig.boards.stop();
+  EXPECT_EQ(rc, 0) << err;
+  EXPECT_NE(err.find("mag (trusted)"), std::string::npos) << err;
+  EXPECT_NE(err.find("yaw from the magnetometer (--use-mag)"), std::string::npos) << err;
 }
 
 TEST(Ardrone2Cli, BadArgumentsAreRefusedWithExitCode2) {
