@@ -9,7 +9,7 @@ target_include_directories(sp_calibrate SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 sp_command(NAME calibrate FUNCTION sp::cli::calibrate_command
   SUMMARY "bench calibration: IMU + magnetometer from navboard bytes, camera intrinsics from chessboard images"
   SOURCES calibrate_command.cpp camera_command.cpp
-  DEPS sp_calibrate sp_sequence opencv_imgcodecs nlohmann_json::nlohmann_json)
+  DEPS sp_calibrate sp_sequence sp_log opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 # File-local names here clash with a neighbour's in a unity batch (see sp_no_unity).
 sp_no_unity(camera_command.cpp camera_calibration.cpp)

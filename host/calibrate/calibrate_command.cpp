@@ -1,5 +1,6 @@
 // stairpilot calibrate: the bench calibrations (docs/calibration.md).
 //   calibrate imu --navboard FILE --out FILE         IMU + magnetometer from raw navboard bytes
+//   calibrate imu --flight-log FILE --out FILE       the same bytes, from a flight log's NAVBOARD_BYTES
 //   calibrate simulate-imu --out FILE                a simulated bench session to try it on
 //   calibrate camera --images DIR --board 7x5 --square 0.1075 --out FILE
 //   calibrate simulate-camera --out DIR              chessboard views of a known camera
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "firmware/log/reader.hpp"
 #include "firmware/sensors/calibration_file.hpp"
 #include "firmware/sensors/navboard.hpp"
 #include "host/calibrate/calibrate_command.hpp"
@@ -91,15 +93,58 @@ bool write_text(const std::string& path, const std::string& text, std::string& e
   return true;
 }
 
-int imu_command(const std::string& navboard_path, const std::string& out_path, const std::string& base_path,
-                const cal::ImuCalibrationOptions& opt, bool partial, bool json, bool quiet) {
+// The navboard's bytes as the firmware read them, in order: the NAVBOARD_BYTES records of a flight
+// log (docs/flight-log.md), e.g. of `stairpilot-fw --hal ardrone2 --no-motors --log DIR` on the
+// bench. A torn or corrupt tail ends the bytes there (a note says so); the packets before it are
+// whole, and the decoder resynchronises over the cut.
+bool navboard_bytes_from_flight_log(const std::string& path, std::string& out, std::string& error, std::string& note) {
+  std::vector<std::uint8_t> file;
+  char err[512];
+  if (!flightlog::read_whole_file(path.c_str(), file, err, sizeof err)) {
+    error = err;
+    return false;
+  }
+  flightlog::LogReader reader;
+  if (!reader.open(file.data(), file.size())) {
+    error = "'" + path + "' is not a flight log: " + reader.message();
+    return false;
+  }
+  flightlog::RecordView rec;
+  std::uint64_t records = 0;
+  while (reader.next(rec)) {
+    if (rec.h.type != flightlog::RecordType::kNavboardBytes) continue;
+    out.append(reinterpret_cast<const char*>(rec.payload), rec.h.len);
+    ++records;
+  }
+  if (records == 0) {
+    error = "no NAVBOARD_BYTES record in '" + path + "' (a log of the simulator's lockstep or one written with "
+            "--no-log has none; record the bench session with stairpilot-fw --hal ardrone2 --no-motors --log DIR)";
+    return false;
+  }
+  if (reader.stop_reason() != flightlog::StopReason::kEnd)
+    note = "'" + path + "' ends early (" + flightlog::stop_reason_name(reader.stop_reason()) + " after " +
+           std::to_string(reader.valid_bytes()) + " of " + std::to_string(reader.total_bytes()) +
+           " bytes): calibrating from the navboard bytes before that point";
+  return true;
+}
+
+int imu_command(const std::string& navboard_path, const std::string& flight_log_path, const std::string& out_path,
+                const std::string& base_path, const cal::ImuCalibrationOptions& opt, bool partial, bool json,
+                bool quiet) {
   sensors::NavboardCalibration base;
   if (!base_path.empty()) {
     const sensors::CalibrationFileResult r = sensors::load_navboard_calibration(base_path.c_str(), base);
     if (!r.ok) return bad_input(kCmd, std::string("--base: ") + r.message);
   }
-  std::string data, error;
-  if (!read_file(navboard_path, data, error)) return bad_input(kCmd, "--navboard: " + error);
+  if (navboard_path.empty() == flight_log_path.empty())
+    return bad_input(kCmd, "give the recording as either --navboard FILE or --flight-log FILE (exactly one)");
+  const std::string source = navboard_path.empty() ? "--flight-log" : "--navboard";
+  const std::string& source_path = navboard_path.empty() ? flight_log_path : navboard_path;
+  std::string data, error, note;
+  if (!navboard_path.empty() && !read_file(navboard_path, data, error)) return bad_input(kCmd, "--navboard: " + error);
+  if (!flight_log_path.empty() && !navboard_bytes_from_flight_log(flight_log_path, data, error, note))
+    return bad_input(kCmd, "--flight-log: " + error);
+  if (!note.empty()) std::fprintf(stderr, "%s: note: %s\n", kCmd, note.c_str());
   cal::ImuCalibrator calibrator(opt, base);
   sensors::NavboardDecoder dec;
   dec.feed_all(reinterpret_cast<const std::uint8_t*>(data.data()), data.size(), [&](const sensors::NavboardRaw& raw) {
@@ -108,7 +153,7 @@ int imu_command(const std::string& navboard_path, const std::string& out_path, c
       if (!quiet) std::fprintf(stderr, "[%7.1f s] %s\n", p.t_s, p.text.c_str());
   });
   if (dec.packets() == 0)
-    return bad_input(kCmd, "--navboard: no navboard packet (3A 00 ... with a good checksum) in '" + navboard_path + "'");
+    return bad_input(kCmd, source + ": no navboard packet (3A 00 ... with a good checksum) in '" + source_path + "'");
   const cal::ImuCalibrationResult r = calibrator.finish();
   const Json report = imu_report(r);
 
@@ -213,7 +258,7 @@ int calibrate_command(int argc, char** argv) {
   app.require_subcommand(1);
 
   // --- imu ---
-  std::string navboard_path, out_path, base_path;
+  std::string navboard_path, flight_log_path, out_path, base_path;
   cal::ImuCalibrationOptions opt;
   bool partial = false, json = false, quiet = false;
   auto* imu = app.add_subcommand(
@@ -222,9 +267,13 @@ int calibrate_command(int argc, char** argv) {
       "hard/soft iron (a slow rotation through every orientation) from a recording of the navboard's raw bytes. "
       "Writes the navboard calibration file (JSON) that stairpilot-fw reads. Exit 1 when a part failed (its "
       "reason is printed); the file is then not written unless --partial.");
-  imu->add_option("--navboard", navboard_path,
-                  "raw navboard byte stream (60-byte packets as read from /dev/ttyO1, or `calibrate simulate-imu`)")
-      ->required();
+  auto* nav_opt = imu->add_option(
+      "--navboard", navboard_path,
+      "raw navboard byte stream (60-byte packets as read from /dev/ttyO1, or `calibrate simulate-imu`)");
+  imu->add_option("--flight-log", flight_log_path,
+                  "or a flight log holding them (NAVBOARD_BYTES records: stairpilot-fw --hal ardrone2 --no-motors "
+                  "--log DIR on the bench)")
+      ->excludes(nav_opt);
   imu->add_option("--out", out_path, "calibration file to write (e.g. navboard-calibration.json)")->required();
   imu->add_option("--base", base_path,
                   "calibration file to start from (axis maps, scales not measured here); default: built-in defaults");
@@ -275,7 +324,7 @@ int calibrate_command(int argc, char** argv) {
 
   const int rc = parse(app, argc, argv);
   if (rc >= 0) return rc;
-  if (imu->parsed()) return imu_command(navboard_path, out_path, base_path, opt, partial, json, quiet);
+  if (imu->parsed()) return imu_command(navboard_path, flight_log_path, out_path, base_path, opt, partial, json, quiet);
   if (sim->parsed()) return simulate_imu_command(sim_out, seed, skip_face, tremor, flat, tumble_s, truth_path);
   if (camera->parsed()) return run_camera_command(cam);
   if (simcamera->parsed()) return run_simulate_camera_command(simcam);

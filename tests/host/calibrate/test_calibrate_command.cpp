@@ -1,5 +1,6 @@
 // `stairpilot calibrate` end to end through its command function: simulated recordings in,
 // files the firmware's and the host's readers accept out, exit codes and messages on bad input.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "firmware/log/format.hpp"
+#include "firmware/log/writer.hpp"
 #include "firmware/sensors/calibration_file.hpp"
 #include "host/calibrate/calibrate_command.hpp"
 #include "host/sim/render/sequence.hpp"
@@ -102,6 +105,104 @@ TEST(CalibrateCommand, ImuMissingFaceFailsAndWritesNothingUnlessPartial) {
   const auto r = sensors::load_navboard_calibration(out.c_str(), got);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_EQ(r.sections, sensors::kCalGyro | sensors::kCalMag);  // no accel section
+}
+
+// A flight log holding `nav` as the firmware records it: one tick per read, each a TICK_IN and a
+// NAVBOARD_BYTES record of the bytes that read returned (uneven sizes, so packets straddle
+// records). With `navboard_records` false the ticks carry no bytes (as in a log made --no-log
+// of the navboard, or by a tool). Returns the log's path.
+std::string write_bench_log(const std::string& dir, const std::string& nav, bool navboard_records) {
+  namespace fl = sp::flightlog;
+  char path[512], err[256];
+  EXPECT_TRUE(fl::next_log_path(dir.c_str(), path, sizeof path, err, sizeof err)) << err;
+  fl::WriterConfig cfg;
+  cfg.fsync = false;
+  // The firmware appends at 200 Hz; this writes a 100 s session at once, so the ring holds it all.
+  cfg.ring_bytes[0] = 32u << 20;
+  fl::LogWriter w;
+  const char header[] = "origin=test_calibrate_command\n";
+  EXPECT_TRUE(w.open(path, header, sizeof header - 1, cfg, err, sizeof err)) << err;
+  std::uint8_t buf[64];
+  const std::size_t sizes[] = {37, 60, 83, 1, 120};
+  std::size_t off = 0;
+  TimeUs t = 1000000;
+  for (int k = 0; off < nav.size(); ++k) {
+    const std::size_t n = std::min(sizes[k % 5], nav.size() - off);
+    fl::TickInPayload in;
+    in.navboard_bytes = navboard_records ? static_cast<std::uint32_t>(n) : 0;
+    w.append(0, fl::RecordType::kTickIn, t, buf, fl::encode(in, buf));
+    if (navboard_records) w.append(0, fl::RecordType::kNavboardBytes, t, nav.data() + off, n);
+    off += n;
+    t += 5000;
+  }
+  EXPECT_EQ(w.stats().dropped_records, 0u) << "the test's log must hold every byte";
+  w.close();
+  return path;
+}
+
+TEST(CalibrateCommand, ImuFromAFlightLogGivesTheCalibrationOfItsRawBytes) {
+  const std::string d = dir_for("imu-log");
+  const std::string nav = d + "/bench.bin", raw_out = d + "/from-raw.json", log_out = d + "/from-log.json";
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"simulate-imu", "--out", nav, "--seed", "4"}), 0);
+  const std::string bytes = slurp(nav);
+  ASSERT_GT(bytes.size(), 60000u);
+  const std::string log = write_bench_log(d, bytes, true);
+  {  // A torn tail, as a power cut leaves it: the bytes before it still count.
+    std::ofstream f(log, std::ios::binary | std::ios::app);
+    f << std::string(11, '\xa5');
+  }
+  ASSERT_EQ(run({"imu", "--navboard", nav, "--out", raw_out, "--quiet"}), 0);
+  ::testing::internal::CaptureStderr();
+  const int rc = run({"imu", "--flight-log", log, "--out", log_out, "--quiet"});
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  const std::string text = ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0) << text << err;
+  EXPECT_NE(err.find("ends early"), std::string::npos) << "the torn tail is reported: " << err;
+
+  sensors::NavboardCalibration from_raw, from_log;
+  const auto r1 = sensors::load_navboard_calibration(raw_out.c_str(), from_raw);
+  const auto r2 = sensors::load_navboard_calibration(log_out.c_str(), from_log);
+  ASSERT_TRUE(r1.ok) << r1.message;
+  ASSERT_TRUE(r2.ok) << r2.message;
+  EXPECT_EQ(r2.sections, r1.sections);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(from_log.gyro_bias_lsb[j], from_raw.gyro_bias_lsb[j]) << j;
+    EXPECT_EQ(from_log.accel_neutral_lsb[j], from_raw.accel_neutral_lsb[j]) << j;
+    EXPECT_EQ(from_log.accel_scale_m_s2_per_lsb[j], from_raw.accel_scale_m_s2_per_lsb[j]) << j;
+    EXPECT_EQ(from_log.mag_offset_lsb[j], from_raw.mag_offset_lsb[j]) << j;
+    for (int i = 0; i < 3; ++i)
+      EXPECT_EQ(from_log.mag_soft_iron_ut_per_lsb(j, i), from_raw.mag_soft_iron_ut_per_lsb(j, i)) << j << "," << i;
+  }
+  EXPECT_TRUE(from_log.mag_trusted);
+}
+
+TEST(CalibrateCommand, ImuFlightLogBadInputsAreNamed) {
+  const std::string d = dir_for("imu-log-bad");
+  const std::string nav = d + "/bench.bin", out = d + "/cal.json";
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"simulate-imu", "--out", nav, "--seed", "5", "--tumble-s", "5"}), 0);
+  ::testing::internal::GetCapturedStdout();
+  const std::string no_bytes = write_bench_log(d, std::string(6000, '\0'), false);
+  struct Case {
+    std::vector<std::string> args;
+    std::string want;
+  };
+  const Case cases[] = {
+      {{"imu", "--flight-log", nav, "--out", out}, "'" + nav + "' is not a flight log"},
+      {{"imu", "--flight-log", no_bytes, "--out", out}, "no NAVBOARD_BYTES record in '" + no_bytes + "'"},
+      {{"imu", "--flight-log", d + "/missing.splog", "--out", out}, d + "/missing.splog"},
+      {{"imu", "--out", out}, "either --navboard FILE or --flight-log FILE"},
+      {{"imu", "--navboard", nav, "--flight-log", no_bytes, "--out", out}, "excludes"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.want);
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(run(c.args), 2);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find(c.want), std::string::npos) << err;
+  }
+  EXPECT_FALSE(fs::exists(out)) << "nothing written on bad input";
 }
 
 TEST(CalibrateCommand, CameraFromSimulatedViews) {
