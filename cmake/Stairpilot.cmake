@@ -68,11 +68,18 @@ endfunction()
 # tests under tests/firmware/ are still defined but neither built by default nor registered:
 # scripts/test turns it off for the host preset, because host-asan runs the same tests on x86
 # (with sanitizers) and the drone preset on ARM.
+#
+# SP_TEST_OPTIMIZATION, when set, is the optimisation flag of the test executables' own source
+# files; the libraries they test, and every benchmark, keep the build type's flags. The host
+# preset sets -O1: its test files are about a third of the host build's compile time, and they
+# compile 17-38 % faster at -O1 than at -O2 (measured on three of them), while the code they
+# test is compiled exactly as the product is.
+set(SP_TEST_OPTIMIZATION "" CACHE STRING "optimisation flag for test sources only (e.g. -O1); empty: the build type's")
 function(sp_test name)
   cmake_parse_arguments(A "HOST_ONLY" "TIMEOUT;COST" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
-  target_compile_options(${name} PRIVATE ${SP_WARNINGS})
+  target_compile_options(${name} PRIVATE ${SP_WARNINGS} ${SP_TEST_OPTIMIZATION})
   target_compile_definitions(${name} PRIVATE
     SP_DATA_DIR="${SP_DATA_DIR}" SP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SP_BINARY_DIR="${CMAKE_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE ${A_DEPS} sp_test_support gtest)
