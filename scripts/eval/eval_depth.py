@@ -17,6 +17,13 @@ Metrics (all over pixels whose true depth is in [--min-z, --max-z], default 0.3-
              by their true height (world z / rise) from the true depth and the sequence's poses.
 Frames before the first one with any estimate are the filter's warm-up; metrics are given for
 frames from there on ("steady") and for all frames.
+
+--figure PNG draws one frame (--figure-frame INDEX, default: the frame with the highest
+coverage): the image with the step edges found in the *estimated* depth, the
+estimated depth, the true depth and the relative error. A step edge here is where, going down an
+image column, the estimated surface turns from a tread (normal within 30 deg of vertical, in the
+world frame of the frame's pose) to a riser (normal within 30 deg of horizontal) or back; the true
+tread/riser boundaries from the labels are drawn beside them for comparison.
 """
 import argparse
 import csv
@@ -230,6 +237,123 @@ def evaluate(args):
     return summary, per_frame, treads
 
 
+def surface_classes(est, xn, yn, R, smooth=2):
+    """Per pixel: 1 tread-like (world normal near vertical), 2 riser-like (near horizontal), 0 unknown."""
+    z = est.copy()
+    have = z > 0
+    P = np.stack([xn * z, yn * z, z], axis=2)
+    # Differences over 2*smooth+1 px in u and v of the camera-frame points.
+    k = smooth
+    du = np.zeros_like(P)
+    dv = np.zeros_like(P)
+    du[:, k:-k] = P[:, 2 * k:] - P[:, :-2 * k]
+    dv[k:-k, :] = P[2 * k:, :] - P[:-2 * k, :]
+    ok = np.zeros_like(have)
+    ok[k:-k, k:-k] = (have[k:-k, 2 * k:] & have[k:-k, :-2 * k] & have[2 * k:, k:-k] & have[:-2 * k, k:-k]
+                      & have[k:-k, k:-k])
+    n = np.cross(du, dv)
+    norm = np.linalg.norm(n, axis=2)
+    ok &= norm > 0
+    nz_world = np.abs((n @ R.T)[:, :, 2]) / np.maximum(norm, 1e-12)
+    cls = np.zeros(est.shape, dtype=np.uint8)
+    cls[ok & (nz_world > math.cos(math.radians(30)))] = 1
+    cls[ok & (nz_world < math.sin(math.radians(30)))] = 2
+    return cls
+
+
+def column_transitions(cls, min_run=3):
+    """(v, u) where a column's class changes between 1 and 2, each side at least min_run px long."""
+    pts = []
+    h, w = cls.shape
+    for u in range(0, w, 2):
+        col = cls[:, u]
+        last, run, start = 0, 0, 0
+        runs = []
+        for v in range(h):
+            c = col[v]
+            if c == last:
+                run += 1
+                continue
+            if last in (1, 2) and run >= min_run:
+                runs.append((last, start, v - 1))
+            last, run, start = c, 1, v
+        if last in (1, 2) and run >= min_run:
+            runs.append((last, start, h - 1))
+        for (c0, _, e0), (c1, s1, _) in zip(runs, runs[1:]):
+            if c0 != c1 and s1 - e0 <= 6:
+                pts.append(((e0 + s1) / 2.0, u))
+    return pts
+
+
+def draw_figure(args, seq, intr, frames, out_rows, per_frame):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if args.figure_frame is not None:
+        index = args.figure_frame
+    else:
+        best, index = -1, None
+        for pf in per_frame:
+            if pf["median_abs_rel"] is None:
+                continue
+            if pf["coverage"] > best:
+                best, index = pf["coverage"], pf["index"]
+    if index is None:
+        print("eval_depth: --figure: no frame with an estimate", file=sys.stderr)
+        return 2
+    row = next((r for r in out_rows if int(r["index"]) == index), None)
+    if row is None:
+        print(f"eval_depth: --figure-frame {index}: not in {args.depth}/frames.csv", file=sys.stderr)
+        return 2
+    fr = frames[index]
+    est = load_png(os.path.join(args.depth, row["depth"])).astype(np.float64) / 1000.0
+    gt = load_png(os.path.join(seq, fr["depth"])).astype(np.float64) / 1000.0
+    img = np.array(Image.open(os.path.join(seq, fr["image"])).convert("RGB"))
+    xn, yn = undistort_grid(intr)
+    R = quat_to_R(float(fr["qx"]), float(fr["qy"]), float(fr["qz"]), float(fr["qw"]))
+    edges = column_transitions(surface_classes(est, xn, yn, R))
+    true_edges = []
+    if fr.get("labels"):
+        lab = load_png(os.path.join(seq, fr["labels"]))
+        true_edges = column_transitions(np.where(lab == 1, 1, np.where(lab == 2, 2, 0)).astype(np.uint8), 1)
+    valid = (gt >= args.min_z) & (gt <= args.max_z) & (est > 0)
+    rel = np.full(est.shape, np.nan)
+    rel[valid] = np.abs(est[valid] - gt[valid]) / gt[valid]
+    vmax = float(np.percentile(gt[gt > 0], 98)) if np.any(gt > 0) else args.max_z
+
+    fig, axes = plt.subplots(2, 2, figsize=(13, 7.6))
+    ax = axes[0, 0]
+    ax.imshow(img)
+    if true_edges:
+        tv, tu = zip(*true_edges)
+        ax.scatter(tu, tv, s=2, c="lime", marker=".", label="true tread/riser boundary (labels)")
+    if edges:
+        ev, eu = zip(*edges)
+        ax.scatter(eu, ev, s=3, c="red", marker=".", label="step edge from the estimated depth")
+    ax.legend(loc="lower left", fontsize=8, markerscale=4)
+    ax.set_title(f"frame {index} (t = {float(fr['t']):.2f} s)")
+    est_show = np.where(est > 0, est, np.nan)
+    for a, data, title in ((axes[0, 1], est_show, "estimated depth [m] (white: no value)"),
+                           (axes[1, 0], np.where(gt > 0, gt, np.nan), "true depth [m]")):
+        im = a.imshow(data, cmap="viridis", vmin=0.0, vmax=vmax)
+        a.set_title(title)
+        fig.colorbar(im, ax=a, fraction=0.03)
+    im = axes[1, 1].imshow(rel * 100.0, cmap="magma", vmin=0.0, vmax=10.0)
+    med = float(np.nanmedian(rel)) * 100.0 if np.any(valid) else float("nan")
+    axes[1, 1].set_title(f"|relative error| [%], 0.3-4 m (median {med:.1f} %)")
+    fig.colorbar(im, ax=axes[1, 1], fraction=0.03)
+    for a in axes.ravel():
+        a.set_xticks([])
+        a.set_yticks([])
+    fig.suptitle(f"stairpilot depth on {os.path.basename(os.path.normpath(seq))}"
+                 f" (method and poses: {args.figure_label})", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(args.figure, dpi=90)
+    print(f"eval_depth: wrote {args.figure} (frame {index}, {len(edges)} step-edge points)", file=sys.stderr)
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sequence", required=True)
@@ -243,6 +367,9 @@ def main():
     ap.add_argument("--tread-min-pixels", type=int, default=200)
     ap.add_argument("--every", type=int, default=1, help="evaluate every n-th frame")
     ap.add_argument("--json", help="write the summary (and per-frame rows) here")
+    ap.add_argument("--figure", help="draw one frame into this PNG (see above)")
+    ap.add_argument("--figure-frame", type=int, help="the frame index to draw (default: the best-covered one)")
+    ap.add_argument("--figure-label", default="ours, ground-truth poses", help="what the title says was run")
     args = ap.parse_args()
     for p in (os.path.join(args.sequence, "frames.csv"), os.path.join(args.depth, "frames.csv")):
         if not os.path.exists(p):
@@ -253,6 +380,11 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"summary": summary, "frames": per_frame, "treads": treads}, f, indent=1)
+    if args.figure:
+        intr = json.load(open(os.path.join(args.sequence, "intrinsics.json")))
+        frames = read_csv(os.path.join(args.sequence, "frames.csv"))
+        out_rows = read_csv(os.path.join(args.depth, "frames.csv"))
+        return draw_figure(args, args.sequence, intr, frames, out_rows, per_frame)
     return 0
 
 
