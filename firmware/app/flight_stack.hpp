@@ -106,7 +106,6 @@ class FlightStack {
   // Yaw from the magnetometer (FlightStackConfig::use_mag). Only samples of a trusted calibration
   // carry mag_valid, so this alone never lets an uncalibrated magnetometer steer the heading.
   void set_use_mag(bool on) { cfg_.use_mag = on; }
-  bool use_mag() const { return cfg_.use_mag; }
   ParamRegistry& params() { return params_; }
   const control::AttitudeCommand& last_command() const { return cmd_; }
   const control::MotorOutput& last_motors() const { return motors_; }

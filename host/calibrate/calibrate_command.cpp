@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "firmware/log/reader.hpp"
+#include "firmware/log/ticks.hpp"
 #include "firmware/sensors/calibration_file.hpp"
 #include "firmware/sensors/navboard.hpp"
 #include "host/calibrate/calibrate_command.hpp"
@@ -104,26 +105,21 @@ bool navboard_bytes_from_flight_log(const std::string& path, std::string& out, s
     error = err;
     return false;
   }
-  flightlog::LogReader reader;
-  if (!reader.open(file.data(), file.size())) {
-    error = "'" + path + "' is not a flight log: " + reader.message();
+  flightlog::LoggedRun run;
+  std::string why;
+  if (!flightlog::parse_ticks(file.data(), file.size(), run, why)) {
+    error = "'" + path + "' is not a flight log: " + why;
     return false;
   }
-  flightlog::RecordView rec;
-  std::uint64_t records = 0;
-  while (reader.next(rec)) {
-    if (rec.h.type != flightlog::RecordType::kNavboardBytes) continue;
-    out.append(reinterpret_cast<const char*>(rec.payload), rec.h.len);
-    ++records;
-  }
-  if (records == 0) {
+  for (const flightlog::LoggedTick& t : run.ticks) out.append(t.navboard.begin(), t.navboard.end());
+  if (out.empty()) {
     error = "no NAVBOARD_BYTES record in '" + path + "' (a log of the simulator's lockstep or one written with "
             "--no-log has none; record the bench session with stairpilot-fw --hal ardrone2 --no-motors --log DIR)";
     return false;
   }
-  if (reader.stop_reason() != flightlog::StopReason::kEnd)
-    note = "'" + path + "' ends early (" + flightlog::stop_reason_name(reader.stop_reason()) + " after " +
-           std::to_string(reader.valid_bytes()) + " of " + std::to_string(reader.total_bytes()) +
+  if (run.stop != flightlog::StopReason::kEnd)
+    note = "'" + path + "' ends early (" + flightlog::stop_reason_name(run.stop) + " after " +
+           std::to_string(run.valid_bytes) + " of " + std::to_string(run.total_bytes) +
            " bytes): calibrating from the navboard bytes before that point";
   return true;
 }
