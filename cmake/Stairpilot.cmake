@@ -16,10 +16,10 @@ if(SP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-if(SP_FUZZ)
-  # Coverage instrumentation for everything the fuzzers link; -fsanitize=fuzzer adds the driver.
-  add_compile_options(-fsanitize=fuzzer-no-link)
-endif()
+# SP_FUZZ: the fuzzers' coverage instrumentation goes on the firmware libraries only (what the
+# fuzzers link: sp_firmware_library below); -fsanitize=fuzzer adds the driver. On the tests and
+# their helpers it measured nothing and cost time: a comparison callback on every branch, which
+# made up much of the host-asan ctest's time in the SLAM flights' ray caster.
 
 # sp_no_unity(FILE...)
 # The presets build in unity mode (CMAKE_UNITY_BUILD): a target's sources are compiled in
@@ -43,6 +43,9 @@ function(sp_firmware_library name)
   add_library(${name} STATIC ${A_SOURCES})
   target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${SP_WARNINGS} ${SP_FIRMWARE_FLAGS})
+  if(SP_FUZZ)
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
   target_link_libraries(${name} PUBLIC sp_eigen ${A_DEPS})
 endfunction()
 

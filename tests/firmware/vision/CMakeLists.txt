@@ -47,6 +47,11 @@ endif()
 add_library(sp_vision_synthetic STATIC synthetic_world.cpp)
 target_include_directories(sp_vision_synthetic PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(sp_vision_synthetic PRIVATE ${SP_WARNINGS})
+if(SP_SANITIZE)
+  # The ray caster makes the tests' images and is not under test; instrumented it was 3/4 of
+  # the SLAM flights' time under ASan. Everything it feeds is still instrumented.
+  set_source_files_properties(synthetic_world.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=address,undefined")
+endif()
 target_link_libraries(sp_vision_synthetic PUBLIC sp_vision_motion)
 sp_test(test_vision_motion
   SOURCES test_camera_model.cpp test_nav_history.cpp test_optical_flow.cpp

@@ -143,44 +143,71 @@ SyntheticWorld SyntheticWorld::stairs(double x0, int steps, double rise, double 
   return w;
 }
 
-bool SyntheticWorld::raycast(const double o[3], const double d[3], double* t_out, double hit[3], int* box_out,
+namespace {
+
+// The slab test against one box whose corners are given relative to the ray origin (so a render
+// subtracts the camera centre once per frame, not once per pixel), with the ray's per-axis
+// reciprocal (one division per ray instead of six per box: the divisions dominated the cost
+// under qemu, whose floating point is emulated). `best` is the nearest hit so far: a solid box
+// is dropped as soon as its entry lies beyond it.
+inline bool slab_hit(const double lo[3], const double hi[3], bool room, const double d[3], const double inv[3],
+                     double best, double* t_out, int* face_out) {
+  double tn = -1e30, tf = 1e30;
+  int fn = -1, ff = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (lo[a] > 0.0 || hi[a] < 0.0) return false;
+      continue;
+    }
+    double t0 = lo[a] * inv[a], t1 = hi[a] * inv[a];
+    int f0 = 2 * a, f1 = 2 * a + 1;
+    if (t0 > t1) {
+      const double tt = t0;
+      t0 = t1;
+      t1 = tt;
+      const int q = f0;
+      f0 = f1;
+      f1 = q;
+    }
+    if (t0 > tn) {
+      tn = t0;
+      fn = f0;
+    }
+    if (t1 < tf) {
+      tf = t1;
+      ff = f1;
+    }
+    if (tn > tf || (!room && tn >= best)) return false;
+  }
+  // For the room the exit point, for solid boxes the entry point.
+  const double t = room ? tf : tn;
+  if (!(t > 1e-9 && t < best)) return false;
+  *t_out = t;
+  *face_out = room ? ff : fn;
+  return true;
+}
+
+}  // namespace
+
+void SyntheticWorld::corners_relative_to(const double o[3], std::vector<double>& rel) const {
+  rel.resize(6 * boxes_.size());
+  for (std::size_t b = 0; b < boxes_.size(); ++b)
+    for (int a = 0; a < 3; ++a) {
+      rel[6 * b + a] = boxes_[b].lo[a] - o[a];
+      rel[6 * b + 3 + a] = boxes_[b].hi[a] - o[a];
+    }
+}
+
+bool SyntheticWorld::nearest(const std::vector<double>& rel, const double d[3], double* t_out, int* box_out,
                              int* face_out) const {
+  const double inv[3] = {d[0] != 0.0 ? 1.0 / d[0] : 0.0, d[1] != 0.0 ? 1.0 / d[1] : 0.0,
+                         d[2] != 0.0 ? 1.0 / d[2] : 0.0};
   double best = 1e30;
   int bb = -1, bf = -1;
   for (std::size_t b = 0; b < boxes_.size(); ++b) {
-    const Box& B = boxes_[b];
-    // Slab test; for the room the exit point, for solid boxes the entry point.
-    double tn = -1e30, tf = 1e30;
-    int fn = -1, ff = -1;
-    bool miss = false;
-    for (int a = 0; a < 3; ++a) {
-      if (d[a] == 0.0) {
-        if (o[a] < B.lo[a] || o[a] > B.hi[a]) miss = true;
-        continue;
-      }
-      double t0 = (B.lo[a] - o[a]) / d[a], t1 = (B.hi[a] - o[a]) / d[a];
-      int f0 = 2 * a, f1 = 2 * a + 1;
-      if (t0 > t1) {
-        const double tt = t0;
-        t0 = t1;
-        t1 = tt;
-        const int q = f0;
-        f0 = f1;
-        f1 = q;
-      }
-      if (t0 > tn) {
-        tn = t0;
-        fn = f0;
-      }
-      if (t1 < tf) {
-        tf = t1;
-        ff = f1;
-      }
-    }
-    if (miss || tn > tf) continue;
-    const double t = B.room ? tf : tn;
-    const int f = B.room ? ff : fn;
-    if (t > 1e-9 && t < best) {
+    double t;
+    int f;
+    if (slab_hit(&rel[6 * b], &rel[6 * b + 3], boxes_[b].room, d, inv, best, &t, &f)) {
       best = t;
       bb = static_cast<int>(b);
       bf = f;
@@ -188,9 +215,17 @@ bool SyntheticWorld::raycast(const double o[3], const double d[3], double* t_out
   }
   if (bb < 0) return false;
   *t_out = best;
-  for (int a = 0; a < 3; ++a) hit[a] = o[a] + best * d[a];
   *box_out = bb;
   *face_out = bf;
+  return true;
+}
+
+bool SyntheticWorld::raycast(const double o[3], const double d[3], double* t_out, double hit[3], int* box_out,
+                             int* face_out) const {
+  std::vector<double> rel;
+  corners_relative_to(o, rel);
+  if (!nearest(rel, d, t_out, box_out, face_out)) return false;
+  for (int a = 0; a < 3; ++a) hit[a] = o[a] + *t_out * d[a];
   return true;
 }
 
@@ -205,15 +240,20 @@ double SyntheticWorld::texture(const double hit[3], int box, int face) const {
 
 void SyntheticWorld::render(const std::vector<double>& rays, const CameraIntrinsics& cam, const Pose& P,
                             std::uint8_t* out, int stride) const {
+  std::vector<double> rel;  // once per frame, not once per pixel
+  corners_relative_to(P.c, rel);
   for (int y = 0; y < cam.height; ++y) {
     for (int x = 0; x < cam.width; ++x) {
       const double* r = &rays[3 * (static_cast<std::size_t>(y) * cam.width + x)];
       double d[3];
       for (int i = 0; i < 3; ++i) d[i] = P.R_wc[3 * i] * r[0] + P.R_wc[3 * i + 1] * r[1] + P.R_wc[3 * i + 2] * r[2];
-      double t, hit[3];
+      double t;
       int b, f;
       double v = 0.0;
-      if (raycast(P.c, d, &t, hit, &b, &f)) v = texture(hit, b, f);
+      if (nearest(rel, d, &t, &b, &f)) {
+        const double hit[3] = {P.c[0] + t * d[0], P.c[1] + t * d[1], P.c[2] + t * d[2]};
+        v = texture(hit, b, f);
+      }
       const int q = static_cast<int>(v + 0.5);
       out[static_cast<std::size_t>(y) * stride + x] = static_cast<std::uint8_t>(q < 0 ? 0 : (q > 255 ? 255 : q));
     }

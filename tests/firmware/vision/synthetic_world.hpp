@@ -54,6 +54,9 @@ class SyntheticWorld {
   double ground_height(double x, double y) const;
 
  private:
+  // Every box's lo and hi corners minus o (6 doubles per box).
+  void corners_relative_to(const double o[3], std::vector<double>& rel) const;
+  bool nearest(const std::vector<double>& rel, const double d[3], double* t, int* box, int* face) const;
   std::vector<Box> boxes_;
 };
 
