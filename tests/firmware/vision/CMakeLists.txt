@@ -26,6 +26,7 @@ else()
       BUILD_ALWAYS ON  # its own ninja decides what is out of date
       INSTALL_COMMAND ""
       BUILD_BYPRODUCTS ${CMAKE_BINARY_DIR}/vision-fixtures-generator/vision_make_fixtures
+                      ${CMAKE_BINARY_DIR}/vision-fixtures-generator/vision_make_flow_frames
       EXCLUDE_FROM_ALL ON)
     set(_fixtures ${CMAKE_BINARY_DIR}/vision-fixtures)
     add_custom_command(OUTPUT ${_fixtures}/stamp
@@ -33,7 +34,14 @@ else()
       COMMAND ${CMAKE_COMMAND} -E touch ${_fixtures}/stamp
       DEPENDS vision_fixtures_generator ${CMAKE_BINARY_DIR}/vision-fixtures-generator/vision_make_fixtures
       COMMENT "Converting real frames to PGM fixtures for the vision tests (host program)")
-    add_custom_target(vision_fixtures ALL DEPENDS ${_fixtures}/stamp)
+    # The optical-flow tests' frames (flow_scenes.hpp), rendered by the same code on this machine.
+    add_custom_command(OUTPUT ${_fixtures}/flow-stamp
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${_fixtures}
+      COMMAND ${CMAKE_BINARY_DIR}/vision-fixtures-generator/vision_make_flow_frames ${_fixtures}
+      COMMAND ${CMAKE_COMMAND} -E touch ${_fixtures}/flow-stamp
+      DEPENDS vision_fixtures_generator ${CMAKE_BINARY_DIR}/vision-fixtures-generator/vision_make_flow_frames
+      COMMENT "Rendering the optical-flow tests' frames (host program)")
+    add_custom_target(vision_fixtures ALL DEPENDS ${_fixtures}/stamp ${_fixtures}/flow-stamp)
   else()
     message(STATUS "vision: no host C++ compiler with OpenCV; the real-frame vision tests will skip")
   endif()
@@ -44,7 +52,7 @@ endif()
 
 # Flow, SLAM and the vision pipeline (issue 6, sections 2-4). Synthetic scenes with exact truth
 # (synthetic_world.hpp: a deterministic ray caster, identical bytes on x86 and ARM).
-add_library(sp_vision_synthetic STATIC synthetic_world.cpp)
+add_library(sp_vision_synthetic STATIC synthetic_world.cpp flow_scenes.cpp)
 target_include_directories(sp_vision_synthetic PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(sp_vision_synthetic PRIVATE ${SP_WARNINGS})
 if(SP_SANITIZE)
@@ -55,8 +63,12 @@ endif()
 target_link_libraries(sp_vision_synthetic PUBLIC sp_vision_motion)
 sp_test(test_vision_motion
   SOURCES test_camera_model.cpp test_nav_history.cpp test_optical_flow.cpp
-  DEPS sp_vision_motion sp_vision_synthetic
-  COST 120)
+  DEPS sp_vision_motion sp_vision_synthetic)
+if(TARGET vision_fixtures)
+  # Its flow tests read the frames the host rendered (flow_scenes.hpp) instead of rendering
+  # them under qemu or ASan.
+  add_dependencies(test_vision_motion vision_fixtures)
+endif()
 target_sources(sp_vision_synthetic PRIVATE slam_scenario.cpp)
 target_link_libraries(sp_vision_synthetic PUBLIC sp_slam)
 # The SLAM flights render ~300 synthetic frames each; under qemu-arm that is ~25x slower than

@@ -1,37 +1,24 @@
 // Bottom-camera flow velocity against the exact motion of a synthetic camera over a textured
-// floor and over stairs (synthetic_world.hpp), and every rejected input.
+// floor and over stairs (flow_scenes.hpp, synthetic_world.hpp), and every rejected input.
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "firmware/vision/optical_flow.hpp"
-#include "synthetic_world.hpp"
+#include "flow_scenes.hpp"
+#include "test_images.hpp"
 
 namespace sp::vision {
 namespace {
 
+using testing::FlowMotion;
+using testing::FlowScene;
 using testing::SyntheticWorld;
-
-// A body trajectory: position, velocity and attitude at time t.
-struct Motion {
-  double x0 = 0, y0 = 0, z = 1.0;
-  double vx = 0, vy = 0;         // world velocity [m/s]
-  double yaw_rate = 0;           // [rad/s]
-  double tilt_amp = 0;           // roll/pitch oscillation amplitude [rad]
-  double tilt_hz = 0.7;
-  void at(double t, double* p, double* yaw, double* pitch, double* roll) const {
-    p[0] = x0 + vx * t;
-    p[1] = y0 + vy * t;
-    p[2] = z;
-    *yaw = yaw_rate * t;
-    double s, c;
-    testing::det_sincos(2.0 * 3.14159265358979 * tilt_hz * t, &s, &c);
-    *pitch = tilt_amp * s;
-    *roll = 0.7 * tilt_amp * c;
-  }
-};
 
 struct FlowRun {
   double rmse = 0.0;
@@ -41,20 +28,46 @@ struct FlowRun {
   double mean_sigma = 0.0;
 };
 
-FlowRun run_flow(const SyntheticWorld& world, const Motion& m, int frames, double height_noise = 0.0) {
+const std::vector<double>& bottom_rays() {
+  static const std::vector<double> rays = testing::make_rays(FlowConfig{}.camera);
+  return rays;
+}
+
+// A scene's frames: pre-rendered by the host fixture generator when this tree has them (see
+// flow_scenes.hpp), else rendered here. Each scene is loaded or rendered once per process.
+const std::vector<std::uint8_t>& frames_of(const FlowScene& s) {
+  static std::map<std::string, std::vector<std::uint8_t>> cache;
+  auto it = cache.find(s.name);
+  if (it != cache.end()) return it->second;
+  std::vector<std::uint8_t>& frames = cache[s.name];
+  std::string why;
+  if (testing::read_flow_frames(testing::flow_frames_path(test::fixture_dir(), s), s, frames, &why)) {
+    std::printf("flow frames of '%s': pre-rendered (%s)\n", s.name, test::fixture_dir().c_str());
+    return frames;
+  }
+  std::printf("flow frames of '%s': rendered here (%s)\n", s.name, why.c_str());
+  const FlowConfig cfg;
+  const std::size_t px = static_cast<std::size_t>(cfg.camera.width) * cfg.camera.height;
+  frames.assign(px * static_cast<std::size_t>(s.frames), 0);
+  const SyntheticWorld world = testing::flow_world(s.world);
+  for (int k = 0; k < s.frames; ++k) testing::render_flow_frame(s, world, bottom_rays(), k, frames.data() + px * k);
+  return frames;
+}
+
+FlowRun run_flow(const FlowScene& scene, double height_noise = 0.0) {
   const FlowConfig cfg;
   auto flow = std::make_unique<OpticalFlow>(cfg);
   const CameraIntrinsics cam = cfg.camera;
-  const std::vector<double> rays = testing::make_rays(cam);
-  std::vector<std::uint8_t> img(static_cast<std::size_t>(cam.width) * cam.height);
+  const std::size_t px = static_cast<std::size_t>(cam.width) * cam.height;
+  const std::vector<std::uint8_t>& frames = frames_of(scene);
+  const SyntheticWorld world = testing::flow_world(scene.world);
+  const FlowMotion& m = scene.motion;
   FlowRun r;
   double se = 0.0;
-  for (int k = 0; k < frames; ++k) {
-    const double t = k / 60.0;
+  for (int k = 0; k < scene.frames; ++k) {
+    const double t = k / testing::kFlowFrameRateHz;
     double p[3], yaw, pitch, roll;
     m.at(t, p, &yaw, &pitch, &roll);
-    const testing::Pose P = testing::camera_pose(p[0], p[1], p[2], yaw, pitch, roll, cfg.R_body_cam, cfg.p_body_cam);
-    world.render(rays, cam, P, img.data(), cam.width);
     NavSample nav;
     nav.t_us = from_seconds(t);
     nav.q_world_body = quat_from_euler<float>(static_cast<float>(roll), static_cast<float>(pitch), static_cast<float>(yaw));
@@ -65,7 +78,8 @@ FlowRun run_flow(const SyntheticWorld& world, const Motion& m, int frames, doubl
     nav.p_world.z() += static_cast<float>(height_noise);
     nav.height_agl = nav.p_world.z() - nav.ground_z;
     nav.valid = true;
-    const FlowVelocity v = flow->process_gray(ImageView{img.data(), cam.width, cam.height, cam.width}, nav.t_us, nav);
+    const FlowVelocity v =
+        flow->process_gray(ImageView{frames.data() + px * k, cam.width, cam.height, cam.width}, nav.t_us, nav);
     ++r.frames;
     if (!v.valid()) continue;
     // Truth: the world velocity in the heading frame of the measurement's time.
@@ -86,27 +100,38 @@ FlowRun run_flow(const SyntheticWorld& world, const Motion& m, int frames, doubl
   return r;
 }
 
-SyntheticWorld floor_world() {
-  SyntheticWorld w;
-  w.add_room(-20, -10, 0, 40, 10, 4, 5);
-  return w;
+TEST(FlowFrames, PrerenderedFramesAreTheBytesThisBuildRenders) {
+  // The pre-rendered frames replace this build's own rendering only if they are the same bytes:
+  // the first, a middle and the last frame of every scene are rendered here and compared.
+  const FlowConfig cfg;
+  const std::size_t px = static_cast<std::size_t>(cfg.camera.width) * cfg.camera.height;
+  int compared = 0;
+  for (const FlowScene& s : testing::flow_scenes()) {
+    std::vector<std::uint8_t> file;
+    std::string why;
+    if (!testing::read_flow_frames(testing::flow_frames_path(test::fixture_dir(), s), s, file, &why)) continue;
+    const SyntheticWorld world = testing::flow_world(s.world);
+    std::vector<std::uint8_t> here(px);
+    for (int k : {0, s.frames / 2, s.frames - 1}) {
+      testing::render_flow_frame(s, world, bottom_rays(), k, here.data());
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < px; ++i) differ += here[i] != file[px * k + i];
+      EXPECT_EQ(differ, 0u) << "scene '" << s.name << "' frame " << k << ": " << differ << " of " << px
+                            << " pixels differ from the pre-rendered file";
+      ++compared;
+    }
+  }
+  if (compared == 0) GTEST_SKIP() << "no pre-rendered flow frames in " << test::fixture_dir() << " (this tree renders them itself)";
 }
 
 TEST(OpticalFlow, HoverReportsNoMotion) {
-  Motion m;
-  m.tilt_amp = 0.05;  // the hovering drone rocks: rotation must not look like motion
-  const FlowRun r = run_flow(floor_world(), m, 90);
+  const FlowRun r = run_flow(testing::flow_scene("hover"));
   EXPECT_GE(r.valid, 85);
   EXPECT_LT(r.rmse, 0.03) << "max " << r.max_err;
 }
 
 TEST(OpticalFlow, OneMetrePerSecondOverFloorWithYawAndTilt) {
-  Motion m;
-  m.vx = 0.8;
-  m.vy = -0.6;  // 1 m/s
-  m.yaw_rate = 0.8;
-  m.tilt_amp = 0.08;
-  const FlowRun r = run_flow(floor_world(), m, 120);
+  const FlowRun r = run_flow(testing::flow_scene("floor_yaw_tilt"));
   EXPECT_GE(r.valid, 115);
   EXPECT_LT(r.rmse, 0.05) << "max " << r.max_err;
   // The claimed noise is of the order of the real error (not 10x optimistic).
@@ -114,25 +139,15 @@ TEST(OpticalFlow, OneMetrePerSecondOverFloorWithYawAndTilt) {
 }
 
 TEST(OpticalFlow, OneMetrePerSecondOverStairs) {
-  // 0.17 m steps, 0.28 m treads; the drone 1.6 m above the floor flies along the staircase, the
-  // ground height under it (the EKF's step-aware g) jumps at each riser.
-  const SyntheticWorld w = SyntheticWorld::stairs(1.0, 8, 0.17, 0.28);
-  Motion m;
-  m.x0 = 0.0;
-  m.z = 1.9;
-  m.vx = 1.0;
-  m.tilt_amp = 0.05;
-  const FlowRun r = run_flow(w, m, 180);
+  const FlowRun r = run_flow(testing::flow_scene("stairs"));
   EXPECT_GE(r.valid, 170);
   EXPECT_LT(r.rmse, 0.1) << "max " << r.max_err;
 }
 
 TEST(OpticalFlow, HeightErrorScalesTheVelocity) {
   // A 10 % height bias gives a ~10 % velocity error: the scale does come from the height.
-  Motion m;
-  m.vx = 1.0;
-  const FlowRun ok = run_flow(floor_world(), m, 40, 0.0);
-  const FlowRun biased = run_flow(floor_world(), m, 40, 0.1);
+  const FlowRun ok = run_flow(testing::flow_scene("floor_1ms"), 0.0);
+  const FlowRun biased = run_flow(testing::flow_scene("floor_1ms"), 0.1);
   EXPECT_LT(ok.rmse, 0.04);
   EXPECT_GT(biased.rmse, 0.06);
   EXPECT_LT(biased.rmse, 0.14);
