@@ -25,6 +25,7 @@ TEST(LockstepModes, X86ProcessOverPtysMatchesInProcess) {
   EXPECT_EQ(ra.dump(), rb.dump());
 }
 
+// "ArmBuild" in the name: scripts/test runs this only once the drone build is complete.
 TEST(LockstepModes, ArmBuildUnderQemuFliesTheSameMission) {
   const std::string fw = std::string(SP_BINARY_DIR) + "/../drone/firmware/app/stairpilot-fw";
   if (access(fw.c_str(), X_OK) != 0) GTEST_SKIP() << fw << " is not built (drone preset)";

@@ -127,6 +127,7 @@ TEST(Replay, ATamperedOutputIsFoundAtItsTick) {
   EXPECT_EQ(r.first_mismatch_t_us, std::min<TimeUs>(victim.t_us, 1000000 + 5000 * 500));
 }
 
+// "ArmBuild" in the name: scripts/test runs this only once the drone build is complete.
 TEST(Replay, TheArmBuildUnderQemuAgreesWithinTolerance) {
   const std::string arm = std::string(SP_TEST_SOURCE_DIR) + "/build/drone/firmware/app/stairpilot-fw";
   if (::access(arm.c_str(), X_OK) != 0) GTEST_SKIP() << "no drone build at " << arm << " (cmake --preset drone)";
