@@ -110,20 +110,19 @@ void Rectifier::rectify(const cv::Mat& in, cv::Mat& out) const {
   cv::remap(in, out, map1_, map2_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
 }
 
-bool Rectifier::project_distorted(const Eigen::Vector3f& p, float& u, float& v) const {
-  if (!(p.z() > 1e-6f)) return false;
-  const float iz = 1.0f / p.z();
-  const float x = p.x() * iz, y = p.y() * iz;
-  const float r2 = x * x + y * y;
-  if (r2 > max_r2_) return false;
-  const float k1 = static_cast<float>(lens_.k1), k2 = static_cast<float>(lens_.k2), k3 = static_cast<float>(lens_.k3);
-  const float p1 = static_cast<float>(lens_.p1), p2 = static_cast<float>(lens_.p2);
-  const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const float xd = x * radial + 2.0f * p1 * x * y + p2 * (r2 + 2.0f * x * x);
-  const float yd = y * radial + p1 * (r2 + 2.0f * y * y) + 2.0f * p2 * x * y;
-  u = static_cast<float>(lens_.fx) * xd + static_cast<float>(lens_.cx);
-  v = static_cast<float>(lens_.fy) * yd + static_cast<float>(lens_.cy);
-  return true;
+DistortedProjection Rectifier::projection() const {
+  DistortedProjection d;
+  d.fx = static_cast<float>(lens_.fx);
+  d.fy = static_cast<float>(lens_.fy);
+  d.cx = static_cast<float>(lens_.cx);
+  d.cy = static_cast<float>(lens_.cy);
+  d.k1 = static_cast<float>(lens_.k1);
+  d.k2 = static_cast<float>(lens_.k2);
+  d.k3 = static_cast<float>(lens_.k3);
+  d.p1 = static_cast<float>(lens_.p1);
+  d.p2 = static_cast<float>(lens_.p2);
+  d.max_r2 = max_r2_;
+  return d;
 }
 
 std::shared_ptr<const Rectifier> RectifierCache::get(const Lens& lens) {

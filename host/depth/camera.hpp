@@ -47,6 +47,27 @@ struct Pinhole {
   Eigen::Matrix3f K_inv() const;
 };
 
+// Rectifier::project_distorted with the lens's constants cast to float once, inline: the live
+// render runs it for every point of 15 keyframes (~10^6 a render), where a call per point and
+// the casts inside it were a large part of the time. Same operations in the same order, so
+// both give bit-identical pixels.
+struct DistortedProjection {
+  float fx = 0, fy = 0, cx = 0, cy = 0, k1 = 0, k2 = 0, k3 = 0, p1 = 0, p2 = 0, max_r2 = 4.0f;
+  bool operator()(const Eigen::Vector3f& p, float& u, float& v) const {
+    if (!(p.z() > 1e-6f)) return false;
+    const float iz = 1.0f / p.z();
+    const float x = p.x() * iz, y = p.y() * iz;
+    const float r2 = x * x + y * y;
+    if (r2 > max_r2) return false;
+    const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const float xd = x * radial + 2.0f * p1 * x * y + p2 * (r2 + 2.0f * x * x);
+    const float yd = y * radial + p1 * (r2 + 2.0f * y * y) + 2.0f * p2 * x * y;
+    u = fx * xd + cx;
+    v = fy * yd + cy;
+    return true;
+  }
+};
+
 class Rectifier {
  public:
   // alpha as in cv::getOptimalNewCameraMatrix (0: no invalid pixels, 1: every source pixel kept).
@@ -60,7 +81,8 @@ class Rectifier {
   // Camera-frame point -> distorted pixel of lens(). False when behind the camera or outside the
   // radius where the model is used (the undistorted radius of the image corners + 10 %), so a
   // point far outside the field of view cannot fold back into the image.
-  bool project_distorted(const Eigen::Vector3f& p_cam, float& u, float& v) const;
+  bool project_distorted(const Eigen::Vector3f& p_cam, float& u, float& v) const { return projection()(p_cam, u, v); }
+  DistortedProjection projection() const;
   float max_r2() const { return max_r2_; }
 
  private:

@@ -18,6 +18,7 @@
 #include "host/common/cli_support.hpp"
 #include "host/depth/engine.hpp"
 #include "host/depth/inputs.hpp"
+#include "host/depth/sequence_lens.hpp"
 #include "host/sim/render/sequence.hpp"
 
 namespace {
@@ -84,18 +85,7 @@ int sp_cmd_depth(int argc, char** argv) {
   sp::depth::DepthEngine engine(params);
 
   const auto& cam = seq.front();
-  sp::depth::Lens lens;
-  lens.width = cam.width;
-  lens.height = cam.height;
-  lens.fx = cam.fx;
-  lens.fy = cam.fy;
-  lens.cx = cam.cx;
-  lens.cy = cam.cy;
-  lens.k1 = cam.distortion.k1;
-  lens.k2 = cam.distortion.k2;
-  lens.p1 = cam.distortion.p1;
-  lens.p2 = cam.distortion.p2;
-  lens.k3 = cam.distortion.k3;
+  const sp::depth::Lens lens = sp::depth::lens_of(cam);
   const Eigen::Isometry3d T_body_cam = seq.T_body_front();
 
   std::error_code ec;
