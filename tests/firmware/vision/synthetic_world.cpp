@@ -220,15 +220,6 @@ bool SyntheticWorld::nearest(const std::vector<double>& rel, const double d[3], 
   return true;
 }
 
-bool SyntheticWorld::raycast(const double o[3], const double d[3], double* t_out, double hit[3], int* box_out,
-                             int* face_out) const {
-  std::vector<double> rel;
-  corners_relative_to(o, rel);
-  if (!nearest(rel, d, t_out, box_out, face_out)) return false;
-  for (int a = 0; a < 3; ++a) hit[a] = o[a] + *t_out * d[a];
-  return true;
-}
-
 double SyntheticWorld::texture(const double hit[3], int box, int face) const {
   const int axis = face / 2;
   const double u = hit[axis == 0 ? 1 : 0];

@@ -41,9 +41,6 @@ class SyntheticWorld {
   // A floor with a straight staircase along +x starting at x0 (steps of rise x run), in a room.
   static SyntheticWorld stairs(double x0, int steps, double rise, double run);
 
-  // Nearest hit along the ray from o in direction d (|d| arbitrary): distance factor t (hit at
-  // o + t d), false when nothing is hit.
-  bool raycast(const double o[3], const double d[3], double* t, double hit[3], int* box, int* face) const;
   // Texture value 0..255 at a hit point on a face.
   double texture(const double hit[3], int box, int face) const;
 
@@ -56,6 +53,8 @@ class SyntheticWorld {
  private:
   // Every box's lo and hi corners minus o (6 doubles per box).
   void corners_relative_to(const double o[3], std::vector<double>& rel) const;
+  // Nearest hit along direction d (|d| arbitrary) from the point `rel` was made for: distance
+  // factor t (hit at o + t d), false when nothing is hit.
   bool nearest(const std::vector<double>& rel, const double d[3], double* t, int* box, int* face) const;
   std::vector<Box> boxes_;
 };
