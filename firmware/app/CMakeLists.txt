@@ -1,9 +1,9 @@
 # The flight stack (no I/O) is a library so that the simulator can also run it in-process and
 # the tests can drive it tick by tick; stairpilot-fw adds the HAL backends and the loops.
 sp_firmware_library(sp_flight_stack
-  SOURCES flight_stack.cpp link_bridge.cpp lockstep_firmware.cpp camera_pipeline.cpp sdk_server.cpp
-          flight_recorder.cpp
-  DEPS sp_log sp_sensors sp_estimation sp_control sp_link sp_hal_sim sp_hal_posix sp_common)
+  SOURCES flight_stack.cpp link_bridge.cpp lockstep_firmware.cpp camera_pipeline.cpp onboard_vision.cpp
+          sdk_server.cpp flight_recorder.cpp
+  DEPS sp_log sp_sensors sp_estimation sp_control sp_link sp_vision_pipeline sp_hal_sim sp_hal_posix sp_common)
 
 # The AR.Drone 2.0 loops (--hal ardrone2): the hardware backends under the flight stack.
 sp_firmware_library(sp_app_ardrone2

@@ -10,8 +10,25 @@ CameraPipeline::CameraPipeline(FlightStack& stack, const CameraPipelineConfig& c
   stack.params().add("CAM_LIVE_HZ", &cfg_.live_rate_hz, 0.0f, 30.0f, "live frames to the host per second");
 }
 
+void CameraPipeline::on_flight_tick(TimeUs now) {
+  (void)now;
+  if (vision_ != nullptr) vision_->on_ekf_state(stack_.ekf().state());
+}
+
+void CameraPipeline::update(TimeUs now) {
+  if (vision_ == nullptr) return;
+  vision_->apply(now, stack_);
+  link::FrameDesc d;
+  if (vision_->pipeline().keyframe_desc(&d)) {
+    // submit() copies the frame, so the pipeline's slot is free again at once.
+    if (stream_.submit(d, now)) ++keyframes_sent_;
+    vision_->pipeline().release_keyframe();
+  }
+}
+
 void CameraPipeline::on_front_frame(const hal::CameraFrame& f, TimeUs now) {
   ++front_frames_;
+  if (vision_ != nullptr) vision_->on_front_frame(f);
   if (cfg_.live_rate_hz <= 0.0f || now < next_live_us_ || f.width > kMaxW || f.height > kMaxH) return;
   // A frame larger than the live image (1280x720 on the drone) is halved on the way.
   const int factor = f.width > kMaxW || f.height > kMaxH ? 2 : 1;
@@ -48,9 +65,9 @@ void CameraPipeline::on_front_frame(const hal::CameraFrame& f, TimeUs now) {
 }
 
 void CameraPipeline::on_bottom_frame(const hal::CameraFrame& f, TimeUs now) {
-  (void)f;
   (void)now;
-  ++bottom_frames_;  // optical flow plugs in here (firmware/vision)
+  ++bottom_frames_;
+  if (vision_ != nullptr) vision_->on_bottom_frame(f);
 }
 
 }  // namespace sp::app

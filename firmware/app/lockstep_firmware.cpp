@@ -13,6 +13,16 @@ namespace ls = hal::lockstep;
 
 LockstepFirmware::LockstepFirmware() : link_(stack_), pipeline_(stack_), sdk_(stack_) {}
 
+void LockstepFirmware::enable_vision(const OnboardVisionSources& sources) {
+  if (!sources.any()) {
+    pipeline_.attach_vision(nullptr);
+    vision_.reset();
+    return;
+  }
+  vision_ = std::make_unique<OnboardVision>(sources, vision::VisionPipeline::Mode::kSynchronous);
+  pipeline_.attach_vision(vision_.get());
+}
+
 bool LockstepFirmware::set_signing_key_hex(const char* hex, std::size_t len) {
   link::SigningKey key;
   if (!link::parse_signing_key_hex(hex, len, key)) return false;
@@ -105,6 +115,7 @@ void LockstepFirmware::step(const ls::Tick& tick, const ls::Datagram* in, std::s
       link_.endpoint().post_status(2 /* MAV_SEVERITY_CRITICAL */, text);
     }
   }
+  pipeline_.on_flight_tick(now);
   if (cameras_) {
     hal::CameraFrame f;
     if (tick.front_slot >= 0 && cameras_->frame(true, tick.front_slot, tick.front_capture_us, front_seq_++, f))
@@ -112,6 +123,7 @@ void LockstepFirmware::step(const ls::Tick& tick, const ls::Datagram* in, std::s
     if (tick.bottom_slot >= 0 && cameras_->frame(false, tick.bottom_slot, tick.bottom_capture_us, bottom_seq_++, f))
       pipeline_.on_bottom_frame(f, now);
   }
+  pipeline_.update(now);
   std::size_t sn;
   while (out.n_datagrams < ls::kMaxDatagramsPerMessage / 2 &&
          (sn = pipeline_.poll_stream(now, stream_buf_, sizeof stream_buf_)) > 0)

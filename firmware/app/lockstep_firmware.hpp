@@ -8,9 +8,11 @@
 // MAVLink bytes (the simulator's UDP bridge needs to know whom to answer).
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "firmware/app/camera_pipeline.hpp"
 #include "firmware/app/flight_stack.hpp"
+#include "firmware/app/onboard_vision.hpp"
 #include "firmware/hal/sim/camera_shm.hpp"
 #include "firmware/app/link_bridge.hpp"
 #include "firmware/app/sdk_server.hpp"
@@ -38,10 +40,16 @@ class LockstepFirmware {
 
   // The simulator's camera memory (camera_shm.hpp); without it camera slots in a TICK are ignored.
   void attach_cameras(const hal::lockstep::CameraShm* shm) { cameras_ = shm; }
+  // Runs onboard vision on the camera frames (deterministic, kSynchronous): flow velocity and/or
+  // SLAM pose into the EKF. Allocates the pipeline once; call before the first step. Without
+  // cameras attached it sees no frames and measures nothing.
+  void enable_vision(const OnboardVisionSources& sources);
+  const OnboardVision* vision() const { return vision_.get(); }
 
   FlightStack& stack() { return stack_; }
   LinkBridge& link() { return link_; }
   CameraPipeline& cameras() { return pipeline_; }
+  const CameraPipeline& cameras() const { return pipeline_; }
 
  private:
   void handle(const hal::lockstep::Datagram& d, TimeUs now, LockstepOutput& out);
@@ -54,6 +62,7 @@ class LockstepFirmware {
   SdkServer sdk_;
   bool sdk_enabled_ = false;  // the SDK server is off unless the console turns it on
   const hal::lockstep::CameraShm* cameras_ = nullptr;
+  std::unique_ptr<OnboardVision> vision_;
   std::uint32_t front_seq_ = 0, bottom_seq_ = 0;
   std::uint8_t stream_buf_[hal::lockstep::kMaxDatagram];
   bool started_ = false;

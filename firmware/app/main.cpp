@@ -28,6 +28,8 @@ void print_help() {
       "    --navboard TTY   the pseudo-terminal standing in for /dev/ttyO1\n"
       "    --motors TTY     the pseudo-terminal standing in for /dev/ttyO0\n"
       "    --sim-shm FILE   the simulator's camera memory (front and bottom frames)\n"
+      "    --vision LIST    onboard vision on those frames: off (default), flow, slam or flow,slam\n"
+      "                     (flow velocity / SLAM pose into the EKF; docs/slam.md)\n"
       "    --log DIR        record a flight log in DIR (docs/flight-log.md); without it the\n"
       "                     environment variable STAIRPILOT_FW_LOG names DIR, so a simulator\n"
       "                     that starts this program can turn recording on\n"
@@ -112,6 +114,8 @@ int main(int argc, char** argv) {
       lock.camera_shm = argv[++i];
     } else if (std::strcmp(a, "--log") == 0 && has_value) {
       lock.log_dir = argv[++i];
+    } else if (std::strcmp(a, "--vision") == 0 && has_value) {
+      lock.vision = argv[++i];
     } else if (std::strcmp(a, "--signing-key") == 0 && has_value) {
       key_path = argv[++i];
     } else if (std::strcmp(a, "--link-only") == 0) {

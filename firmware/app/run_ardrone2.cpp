@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <memory>
 
 #include "firmware/app/board_ardrone2.hpp"
 #include "firmware/app/link_bridge.hpp"
@@ -25,6 +26,17 @@
 namespace sp::app {
 
 const char* to_string(CameraId id) { return id == CameraId::kFront ? "front" : "bottom"; }
+
+// --- OnboardVisionHook ---------------------------------------------------------------------
+
+void OnboardVisionHook::on_frame(CameraId which, const hal::CameraFrame& frame, MeasurementQueue& out) {
+  if (which == CameraId::kFront) vision_.on_front_frame(frame);
+  else vision_.on_bottom_frame(frame);
+  AuxMeasurement a[8];
+  const int n = vision_.poll(clock_.now_us(), a, 8);
+  for (int i = 0; i < n; ++i)
+    if (!out.push(a[i])) ++queue_full_;
+}
 
 // --- CameraThreads -----------------------------------------------------------------------
 
@@ -254,6 +266,7 @@ void HardwareLoop::step() {
   std::uint8_t motor[FlightStack::kMaxMotorBytesPerTick];
   const std::size_t m = stack_.on_navboard_bytes(buf_, len, t, motor, sizeof motor);
   if (m > 0 && stack_.ticks() == ticks_before) ++stats_.watchdog_runs;
+  if (vision_ != nullptr && stack_.ticks() != ticks_before) vision_->on_ekf_state(stack_.ekf().state());
   if (m > 0 && dev_.motors != nullptr) {
     if (dev_.motors->write_speed_command(motor) < 0) {
       ++stats_.motor_write_errors;
@@ -448,6 +461,8 @@ void print_usage(std::FILE* out) {
                "                   `stairpilot calibrate imu` (docs/calibration.md); default: built-in\n"
                "  --use-mag        yaw from the magnetometer; needs that file's trusted \"mag\" section\n"
                "  --no-link        no MAVLink endpoint (bench tests)\n"
+               "  --vision LIST    onboard vision: off (default), flow, slam or flow,slam (bottom-camera\n"
+               "                   velocity / front-camera SLAM pose into the EKF; docs/slam.md)\n"
                "  --run-for S      stop after S seconds\n"
                "  --log DIR        record the flight log in DIR (docs/flight-log.md; default\n"
                "                   /data/video/stairpilot/logs when /data/video exists)\n"
@@ -680,6 +695,17 @@ int run_ardrone2(const Ardrone2Options& opt, VisionHook* vision, LinkHook* link)
     }
   }
   if (msg[0] != '\0') std::fprintf(stderr, "stairpilot-fw: %s\n", msg);
+  // Onboard vision, unless the caller brought its own hook: allocated once, here.
+  static std::unique_ptr<OnboardVision> onboard;
+  static std::unique_ptr<OnboardVisionHook> onboard_hook;
+  if (vision == nullptr && opt.vision.any()) {
+    onboard = std::make_unique<OnboardVision>(opt.vision, vision::VisionPipeline::Mode::kThreaded);
+    onboard_hook = std::make_unique<OnboardVisionHook>(*onboard, board.clock());
+    vision = onboard_hook.get();
+    loop.set_vision(onboard.get());
+    std::fprintf(stderr, "stairpilot-fw: onboard vision: %s (%.1f MB)\n", to_string(opt.vision),
+                 vision::VisionPipeline::memory_bytes() / 1048576.0);
+  }
   static CameraThreads pipeline(board.clock(), vision);
   pipeline.start(board.front_camera(), board.bottom_camera());
   loop.set_measurements(&pipeline.measurements());
@@ -781,6 +807,11 @@ int run_ardrone2_cli(int argc, char** argv) {
       opt.log = false;
     } else if (std::strcmp(a, "--no-link") == 0) {
       opt.link = false;
+    } else if (std::strcmp(a, "--vision") == 0 && has_value) {
+      if (!parse_vision_sources(argv[++i], &opt.vision)) {
+        std::fprintf(stderr, "stairpilot-fw: --vision '%s': expected off, flow, slam or flow,slam\n", argv[i]);
+        return 2;
+      }
     } else if (std::strcmp(a, "--run-for") == 0 && has_value) {
       char* end = nullptr;
       opt.run_for_s = std::strtod(argv[++i], &end);

@@ -23,6 +23,7 @@
 
 #include "firmware/app/flight_recorder.hpp"
 #include "firmware/app/flight_stack.hpp"
+#include "firmware/app/onboard_vision.hpp"
 #include "firmware/common/spsc_queue.hpp"
 #include "firmware/hal/ardrone2/delay.hpp"
 #include "firmware/hal/ardrone2/motor_link.hpp"
@@ -60,6 +61,19 @@ class VisionHook {
     (void)which;
     (void)health;
   }
+};
+
+// OnboardVision on the vision thread: frames in, its measurements into the loop's queue.
+class OnboardVisionHook final : public VisionHook {
+ public:
+  OnboardVisionHook(OnboardVision& vision, hal::Clock& clock) : vision_(vision), clock_(clock) {}
+  void on_frame(CameraId which, const hal::CameraFrame& frame, MeasurementQueue& out) override;
+  std::uint32_t queue_full() const { return queue_full_; }
+
+ private:
+  OnboardVision& vision_;
+  hal::Clock& clock_;
+  std::uint32_t queue_full_ = 0;
 };
 
 // The link's door (MAVLink, frame stream): polled from the main loop between navboard packets.
@@ -176,6 +190,8 @@ class HardwareLoop {
 
   void set_measurements(MeasurementQueue* q) { measurements_ = q; }
   void set_link(LinkHook* link) { link_ = link; }
+  // After every tick the EKF's state goes to onboard vision (its navigation history).
+  void set_vision(OnboardVision* vision) { vision_ = vision; }
   // Records every iteration (navboard bytes, motor packet, debug record) and every housekeeping
   // pass that applied something (battery, cut-out line, vision measurements) into the flight log
   // (tick_semantics=hardware-loop-1, docs/flight-log.md). Null: no log.
@@ -203,6 +219,7 @@ class HardwareLoop {
   HardwareLoopConfig cfg_;
   MeasurementQueue* measurements_ = nullptr;
   LinkHook* link_ = nullptr;
+  OnboardVision* vision_ = nullptr;
   FlightRecorder* recorder_ = nullptr;
   float last_battery_volts_ = 0.0f;
   bool last_battery_valid_ = false;
@@ -247,6 +264,9 @@ struct Ardrone2Options {
   // /data/video partition exists (so a test on a host never creates /data), else no log.
   const char* log_dir = nullptr;
   bool log = true;                    // false: --no-log
+  // Onboard vision on the camera frames (onboard_vision.hpp): flow velocity and/or SLAM pose
+  // into the EKF, on the vision thread. Off by default until flown on hardware (docs/flying.md).
+  OnboardVisionSources vision;
 };
 
 // Parses `stairpilot-fw --hal ardrone2 [options]` (argv[0] is "ardrone2") and runs. Exit code 0,

@@ -67,6 +67,16 @@ int run_lockstep(const LockstepOptions& opt) {
     }
     s.fw.attach_cameras(&s.cameras);
   }
+  if (opt.vision != nullptr) {
+    OnboardVisionSources v;
+    if (!parse_vision_sources(opt.vision, &v)) {
+      std::fprintf(stderr, "stairpilot-fw: --vision '%s': expected off, flow, slam or flow,slam\n", opt.vision);
+      return 2;
+    }
+    if (v.any() && opt.camera_shm == nullptr)
+      std::fprintf(stderr, "stairpilot-fw: warning: --vision %s without --sim-shm sees no frames\n", to_string(v));
+    s.fw.enable_vision(v);
+  }
   if (opt.log_dir != nullptr) {
     char err[256];
     if (!g_recorder.open(opt.log_dir, "stairpilot-fw --hal sim", "lockstep-1", err, sizeof err)) {

@@ -11,6 +11,7 @@ struct LockstepOptions {
   const char* signing_key_hex = nullptr;  // 64 hex digits, or null: no key
   const char* camera_shm = nullptr;       // the simulator's camera memory file, or null
   const char* log_dir = nullptr;          // record a flight log there (docs/flight-log.md), or null
+  const char* vision = nullptr;           // onboard vision sources (parse_vision_sources), or null: off
 };
 
 // Runs until the simulator says goodbye. Returns 0, or 1 with a message on stderr.

@@ -33,7 +33,7 @@ const char* to_string(FlowStatus s) {
   return "?";
 }
 
-OpticalFlow::OpticalFlow(const FlowConfig& cfg) : cfg_(cfg) {
+OpticalFlow::OpticalFlow(const FlowConfig& cfg) : cfg_(cfg), threshold_(cfg.fast_threshold) {
   cfg_.max_features = clamp(cfg_.max_features, 1, kMaxTracks);
   cfg_.klt_levels = clamp(cfg_.klt_levels, 1, kMaxPyramidLevels);
 }
@@ -73,7 +73,7 @@ FlowVelocity OpticalFlow::process_gray(ImageView gray, TimeUs t_image, const Nav
 
 void OpticalFlow::detect(const PyramidLevels& pyr) {
   FastParams fp;
-  fp.threshold = cfg_.fast_threshold;
+  fp.threshold = threshold_;
   fp.cell_width = cfg_.cell_size;
   fp.cell_height = cfg_.cell_size;
   fp.max_per_cell = clamp(cfg_.per_cell, 1, FastDetector::kMaxPerCell);
@@ -105,6 +105,11 @@ void OpticalFlow::detect(const PyramidLevels& pyr) {
       if (rank != round) continue;
       pts_[n_tracks_++] = Vec2f(c[i].x, c[i].y);
     }
+  }
+  if (n_tracks_ < cfg_.redetect_below) {
+    threshold_ = std::max(cfg_.min_fast_threshold, threshold_ - 2);
+  } else if (n >= 2 * cfg_.max_features && threshold_ < cfg_.fast_threshold) {
+    threshold_ = std::min(cfg_.fast_threshold, threshold_ + 1);
   }
 }
 

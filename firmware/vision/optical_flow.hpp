@@ -43,6 +43,10 @@ struct FlowConfig {
   // FAST on the 320x240 image: a low threshold because floors are weakly textured; 32 px cells
   // (10 x 8 grid) with two corners each spread the tracks over the image; margin = KLT reach.
   int fast_threshold = 12;
+  // Over a floor with little texture (large plain tiles, painted concrete) that threshold finds
+  // too few corners; each detection that ends below redetect_below tracks lowers the threshold
+  // by 2 down to this floor, and each that finds plenty raises it back by 1.
+  int min_fast_threshold = 4;
   int cell_size = 32;
   int per_cell = 2;
   int margin = 12;
@@ -102,10 +106,11 @@ class OpticalFlow {
                             const NavSample& nav);
   FlowVelocity process_gray(ImageView gray, TimeUs t_image, const NavSample& nav);
   // Forgets the previous frame (e.g. after a camera restart).
-  void reset() { have_prev_ = false; n_tracks_ = 0; }
+  void reset() { have_prev_ = false; n_tracks_ = 0; threshold_ = cfg_.fast_threshold; }
 
   const FlowConfig& config() const { return cfg_; }
   int track_count() const { return n_tracks_; }
+  int fast_threshold() const { return threshold_; }
   const Vec2f* tracks() const { return pts_; }
 
  private:
@@ -124,6 +129,7 @@ class OpticalFlow {
   bool centre_[kMaxTracks];
   float scratch_[kMaxTracks];
   int n_tracks_ = 0;
+  int threshold_ = 12;  // FAST threshold in use (adapted, see FlowConfig::min_fast_threshold)
   bool have_prev_ = false;
   TimeUs t_prev_ = 0;
   NavSample nav_prev_;

@@ -196,6 +196,8 @@ FlowVelocity VisionPipeline::on_bottom_gray(ImageView gray, TimeUs t_capture_us,
 
 void VisionPipeline::handle_flow(const FlowVelocity& v, TimeUs t_capture, const NavSample* nav) {
   last_flow_ = v;
+  const auto st = static_cast<std::size_t>(v.status);
+  if (st < sizeof stats_.flow_status / sizeof stats_.flow_status[0]) ++stats_.flow_status[st];
   if (!v.valid()) return;
   ++stats_.flow_valid;
   Pending p;

@@ -97,6 +97,7 @@ struct PipelineStats {
   std::uint32_t front_frames = 0, bottom_frames = 0;
   std::uint32_t front_no_nav = 0, bottom_no_nav = 0;  // frames without a navigation sample
   std::uint32_t flow_valid = 0;
+  std::uint32_t flow_status[6] = {};  // bottom frames per FlowStatus (why flow gave nothing)
   std::uint32_t poses = 0;
   std::uint32_t dropped_front = 0;     // front measurement queue full (threaded)
   std::uint32_t dropped_bottom = 0;    // bottom measurement queue full (threaded)

@@ -7,6 +7,14 @@ sp_test(test_closed_loop
   LABELS integration
   TIMEOUT 900)
 
+# The same flights on the firmware's own optical flow and SLAM instead of the stand-in (issue 6):
+# the cameras are rendered, so ~3-4 min of wall time.
+sp_test(test_onboard_vision_flight
+  SOURCES test_onboard_vision_flight.cpp
+  DEPS sp_sim_runner
+  LABELS integration
+  TIMEOUT 900)
+
 # Real clients against the simulated drone (issue 7): pymavlink as a ground station with and
 # without the signing key. Runs the simulator in real time (~40 s).
 add_test(NAME mavlink_real_client_flies_the_simulated_drone

@@ -17,6 +17,7 @@ int sp_cmd_sim(int argc, char** argv) {
   std::uint64_t seed = 0;
   double duration = 0;
   bool realtime = false, quiet = false, no_vision = false;
+  std::string onboard_vision;
   app.add_option("--scenario", scenario, "scenario file (scenarios/*.yaml)")->required();
   auto* seed_opt = app.add_option("--seed", seed, "random seed (default: the scenario's)");
   app.add_option("--duration", duration, "simulated seconds (default: the scenario's)");
@@ -29,6 +30,10 @@ int sp_cmd_sim(int argc, char** argv) {
       ->check(CLI::IsMember({"in-process", "x86", "arm"}));
   app.add_option("--firmware-binary", firmware_bin, "path of stairpilot-fw (default: next to this build)");
   app.add_flag("--no-stand-in-vision", no_vision, "do not feed degraded-truth velocity/pose to the EKF");
+  app.add_option("--onboard-vision", onboard_vision,
+                 "run the firmware's own vision on the rendered cameras (implies --cameras): flow (bottom-camera "
+                 "velocity), slam (front-camera pose) or flow,slam; it replaces the stand-in's velocity / pose")
+      ->check(CLI::IsMember({"off", "flow", "slam", "flow,slam", "slam,flow"}));
   std::string control = "onboard";
   double wifi_delay = -1, wifi_jitter = -1;
   std::vector<std::string> schedule;
@@ -109,6 +114,10 @@ int sp_cmd_sim(int argc, char** argv) {
                       : firmware == "arm"      ? sim::FirmwareKind::kArm
                                                : sim::FirmwareKind::kX86;
   opt.firmware.binary = firmware_bin;
+  if (!onboard_vision.empty() && onboard_vision != "off") {
+    opt.firmware.vision = onboard_vision;
+    opt.cameras = true;
+  }
   if (!quiet) {
     opt.progress = [](double t, double d) {
       std::fprintf(stderr, "\rsim: %6.1f / %.0f s", t, d);

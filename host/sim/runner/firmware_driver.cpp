@@ -31,6 +31,11 @@ class InProcessDriver final : public FirmwareDriver {
       if (rc < 0) error_ = "cannot map camera memory '" + spec.camera_shm + "': " + std::strerror(-rc);
       else fw_.attach_cameras(&shm_);
     }
+    if (!spec.vision.empty()) {
+      app::OnboardVisionSources v;
+      if (!app::parse_vision_sources(spec.vision.c_str(), &v)) error_ = "unknown onboard vision '" + spec.vision + "' (off, flow, slam, flow,slam)";
+      else fw_.enable_vision(v);
+    }
   }
   bool key_ok() const { return key_ok_; }
   bool ok() const { return error_.empty(); }
@@ -44,6 +49,30 @@ class InProcessDriver final : public FirmwareDriver {
   void finish() override {}
   const std::string& error() const override { return error_; }
   const char* kind() const override { return "in-process"; }
+  bool vision_counts(VisionCounts* out) const override {
+    const app::OnboardVision* v = fw_.vision();
+    if (v == nullptr) return false;
+    const vision::PipelineStats& ps = v->pipeline().stats();
+    out->bottom_frames = ps.bottom_frames;
+    out->front_frames = ps.front_frames;
+    out->flow_valid = ps.flow_valid;
+    out->velocities = v->stats().velocities;
+    out->poses = v->stats().poses;
+    out->refused = v->stats().refused;
+    out->keyframes_sent = fw_.cameras().keyframes_sent();
+    out->front_no_nav = ps.front_no_nav;
+    out->bottom_no_nav = ps.bottom_no_nav;
+    out->map_resets = ps.map_resets;
+    out->scale_updates = ps.scale_updates;
+    for (int i = 0; i < 6; ++i) out->flow_status[i] = ps.flow_status[i];
+    const vision::slam::SlamFrameResult& f = v->pipeline().last_front();
+    out->slam_state = vision::slam::to_string(f.state);
+    out->slam_tracks = f.tracks;
+    out->slam_inliers = f.inliers;
+    out->scale = v->pipeline().scale();
+    out->scale_sigma = v->pipeline().scale_sigma();
+    return true;
+  }
 
  private:
   app::LockstepFirmware fw_;
@@ -104,6 +133,10 @@ class ProcessDriver final : public FirmwareDriver {
     if (!spec.camera_shm.empty()) {
       args.emplace_back("--sim-shm");
       args.push_back(spec.camera_shm);
+    }
+    if (!spec.vision.empty()) {
+      args.emplace_back("--vision");
+      args.push_back(spec.vision);
     }
     pid_ = fork();
     if (pid_ < 0) {

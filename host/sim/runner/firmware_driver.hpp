@@ -35,6 +35,21 @@ class FirmwareDriver {
   virtual void finish() = 0;
   virtual const std::string& error() const = 0;
   virtual const char* kind() const = 0;
+  // What onboard vision measured, when the driver can see inside the firmware (in-process):
+  // false otherwise.
+  struct VisionCounts {
+    std::uint32_t bottom_frames = 0, front_frames = 0, flow_valid = 0, velocities = 0, poses = 0, refused = 0;
+    std::uint32_t keyframes_sent = 0;
+    std::uint32_t front_no_nav = 0, bottom_no_nav = 0, map_resets = 0, scale_updates = 0;
+    std::uint32_t flow_status[6] = {};  // vision::FlowStatus order
+    const char* slam_state = "";  // of the last front frame
+    int slam_tracks = 0, slam_inliers = 0;
+    float scale = 0.0f, scale_sigma = -1.0f;
+  };
+  virtual bool vision_counts(VisionCounts* out) const {
+    (void)out;
+    return false;
+  }
 };
 
 enum class FirmwareKind { kInProcess, kX86, kArm };
@@ -46,6 +61,7 @@ struct FirmwareSpec {
   std::string signing_key_file;  // passed to stairpilot-fw --signing-key
   std::string signing_key_hex;   // the same key for the in-process firmware
   std::string camera_shm;        // the runner's camera memory file (firmware/hal/sim/camera_shm.hpp)
+  std::string vision;            // stairpilot-fw --vision: off, flow, slam, flow,slam (empty: off)
 };
 
 // Creates the driver; on failure returns null and sets `error`.

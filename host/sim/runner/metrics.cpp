@@ -23,7 +23,7 @@ double rms(double sum_sq, std::size_t n) { return n ? std::sqrt(sum_sq / static_
 }  // namespace
 
 void compute_flight_metrics(const std::vector<FlightSample>& s, const MetricsOptions& opt, nlohmann::json& report) {
-  double hover_sq = 0, path_sq = 0, path_max = 0, est_sq = 0, est_z_sq = 0;
+  double hover_sq = 0, path_sq = 0, path_max = 0, est_sq = 0, est_z_sq = 0, est_vxy_sq = 0;
   std::size_t hover_n = 0, path_n = 0, est_n = 0;
   double hold_since = -1;
   Eigen::Vector3d seg_start = Eigen::Vector3d::Zero();
@@ -45,6 +45,7 @@ void compute_flight_metrics(const std::vector<FlightSample>& s, const MetricsOpt
     if (flying) {
       est_sq += (x.p_est - x.p_true).squaredNorm();
       est_z_sq += (x.p_est.z() - x.p_true.z()) * (x.p_est.z() - x.p_true.z());
+      est_vxy_sq += (x.v_est - x.v_true).head<2>().squaredNorm();
       ++est_n;
     }
     // A new target starts a new path segment (and, if it is a goto, a step).
@@ -118,7 +119,8 @@ void compute_flight_metrics(const std::vector<FlightSample>& s, const MetricsOpt
   report["steps"] = js;
   report["max_overshoot_frac"] = max_over;
   report["max_settling_s"] = all_settled ? max_settle : -1.0;
-  report["estimator"] = {{"position_rmse_m", rms(est_sq, est_n)}, {"height_rmse_m", rms(est_z_sq, est_n)}};
+  report["estimator"] = {{"position_rmse_m", rms(est_sq, est_n)}, {"height_rmse_m", rms(est_z_sq, est_n)},
+                         {"velocity_xy_rmse_m_s", rms(est_vxy_sq, est_n)}};
 }
 
 }  // namespace sp::sim

@@ -20,6 +20,8 @@ struct FlightSample {
   int mode = 0;                    // control::FlightMode
   Eigen::Vector3d p_true = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_est = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_true = Eigen::Vector3d::Zero();  // world frame
+  Eigen::Vector3d v_est = Eigen::Vector3d::Zero();   // the EKF's, world frame
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
 };
 
@@ -28,7 +30,7 @@ struct MetricsOptions {
 };
 
 // Adds hover_rmse_m, path_rmse_m, path_max_error_m, steps[], max_overshoot_frac,
-// max_settling_s, estimator.{position_rmse_m, height_rmse_m} to `report`.
+// max_settling_s, estimator.{position_rmse_m, height_rmse_m, velocity_xy_rmse_m_s} to `report`.
 void compute_flight_metrics(const std::vector<FlightSample>& samples, const MetricsOptions& opt, nlohmann::json& report);
 
 }  // namespace sp::sim

@@ -15,6 +15,7 @@
 
 #include "firmware/app/debug_record.hpp"
 #include "firmware/app/flight_stack.hpp"
+#include "firmware/app/onboard_vision.hpp"
 #include "firmware/app/sim_channels.hpp"
 #include "firmware/common/math.hpp"
 #include "firmware/control/flight_manager.hpp"
@@ -121,7 +122,7 @@ class StandInVisionSource {
     if (!p_.enabled) return;
     const TimeUs t = truth.t_us;
     const double yaw = euler_from_quat(truth.q_world_body).z();
-    if (t >= next_vel_) {
+    if (p_.velocity && t >= next_vel_) {
       const double c = std::cos(yaw), s = std::sin(yaw);
       const Eigen::Vector3d v = truth.v_world;
       app::AuxMeasurement m;
@@ -133,7 +134,7 @@ class StandInVisionSource {
       pending_.push_back({t + from_ms(p_.velocity_latency_ms), m});
       next_vel_ = t + from_seconds(1.0 / p_.velocity_rate_hz);
     }
-    if (t >= next_pose_) {
+    if (p_.pose && t >= next_pose_) {
       app::AuxMeasurement m;
       m.kind = app::AuxMeasurement::kPose;
       m.t_capture_us = t;
@@ -256,6 +257,21 @@ RunResult run_simulation(const RunOptions& opt) {
   Simulator sim(sc, seed);
   CameraMemory cam_mem;
   FirmwareSpec fw_spec = opt.firmware;
+  StandInVision stand_in = opt.vision;
+  if (!fw_spec.vision.empty() && fw_spec.vision != "off") {
+    app::OnboardVisionSources v;
+    if (!app::parse_vision_sources(fw_spec.vision.c_str(), &v)) {
+      res.error = "onboard vision '" + fw_spec.vision + "': expected off, flow, slam or flow,slam";
+      return res;
+    }
+    if (!opt.cameras) {
+      res.error = "onboard vision '" + fw_spec.vision + "' needs the cameras (--cameras)";
+      return res;
+    }
+    // What the firmware measures itself, the stand-in no longer supplies.
+    if (v.flow) stand_in.velocity = false;
+    if (v.slam) stand_in.pose = false;
+  }
   if (opt.cameras) {
     if (!cam_mem.create(res.error)) return res;
     fw_spec.camera_shm = cam_mem.path;
@@ -306,7 +322,7 @@ RunResult run_simulation(const RunOptions& opt) {
   }
   int pending_front = -1, pending_bottom = -1;
   TimeUs pending_front_t = 0, pending_bottom_t = 0;
-  StandInVisionSource vision(opt.vision, seed);
+  StandInVisionSource vision(stand_in, seed);
 
   const auto wall_start = std::chrono::steady_clock::now();
   std::vector<std::uint8_t> nav(16384);
@@ -563,6 +579,8 @@ RunResult run_simulation(const RunOptions& opt) {
       fs.mode = static_cast<int>(last_dbg[app::kDbgMode]);
       fs.p_true = tr.p_world;
       fs.p_est = Eigen::Vector3d(last_dbg[app::kDbgPx], last_dbg[app::kDbgPy], last_dbg[app::kDbgPz]);
+      fs.v_true = tr.v_world;
+      fs.v_est = Eigen::Vector3d(last_dbg[app::kDbgVx], last_dbg[app::kDbgVy], last_dbg[app::kDbgVz]);
       fs.target = Eigen::Vector3d(last_dbg[app::kDbgTargetX], last_dbg[app::kDbgTargetY], last_dbg[app::kDbgTargetZ]);
       // Under host control the setpoint is the host's, not the firmware's (frozen) hold target.
       // (Also while the firmware has fallen back to hold after a late command: the setpoint the
@@ -607,6 +625,25 @@ RunResult run_simulation(const RunOptions& opt) {
   r["console"] = console;
   r["mission_left"] = mission.size();
   r["control"] = host_control ? "host" : "onboard";
+  // Where the EKF's velocity and pose observations came from.
+  r["vision"] = {{"onboard", fw_spec.vision.empty() ? "off" : fw_spec.vision},
+                 {"stand_in_velocity", stand_in.enabled && stand_in.velocity},
+                 {"stand_in_pose", stand_in.enabled && stand_in.pose}};
+  FirmwareDriver::VisionCounts vc;
+  if (fw->vision_counts(&vc))
+    r["vision"]["counts"] = {{"bottom_frames", vc.bottom_frames}, {"front_frames", vc.front_frames},
+                             {"flow_valid", vc.flow_valid}, {"velocities", vc.velocities},
+                             {"poses", vc.poses}, {"refused", vc.refused},
+                             {"keyframes_sent", vc.keyframes_sent}, {"scale", vc.scale},
+                             {"scale_sigma", vc.scale_sigma}, {"scale_updates", vc.scale_updates},
+                             {"map_resets", vc.map_resets}, {"front_no_nav", vc.front_no_nav},
+                             {"bottom_no_nav", vc.bottom_no_nav}, {"slam_state", vc.slam_state},
+                             {"slam_tracks", vc.slam_tracks}, {"slam_inliers", vc.slam_inliers}};
+  if (fw->vision_counts(&vc)) {
+    json fs = json::object();
+    for (int i = 0; i < 6; ++i) fs[vision::to_string(static_cast<vision::FlowStatus>(i))] = vc.flow_status[i];
+    r["vision"]["counts"]["flow_status"] = fs;
+  }
   if (mav.is_open()) r["mavlink"] = {{"url", opt.mavlink_url}, {"local_port", mav.local_port()}};
   r["host_control_active"] = host_active;
   r["wifi"] = {{"delay_ms", sc.wifi.delay_ms}, {"jitter_ms", sc.wifi.jitter_ms}, {"loss", sc.wifi.loss},

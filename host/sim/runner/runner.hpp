@@ -23,6 +23,9 @@ namespace sp::sim {
 // The stand-in for the vision measurements, until the real ones run on rendered images.
 struct StandInVision {
   bool enabled = true;
+  // Per kind: off when the firmware measures it itself (FirmwareSpec::vision).
+  bool velocity = true;
+  bool pose = true;
   double velocity_rate_hz = 60.0;      // bottom-camera flow rate
   double velocity_latency_ms = 30.0;   // capture to EKF
   double velocity_sigma = 0.05;        // [m/s] per axis, heading frame

@@ -7,7 +7,7 @@ if(SP_BUILD_FW)
   set_tests_properties(firmware_binary_is_what_the_drone_runs PROPERTIES LABELS "binary")
 endif()
 
-sp_test(test_flight_stack SOURCES test_flight_stack.cpp test_sdk_server.cpp DEPS sp_flight_stack)
+sp_test(test_flight_stack SOURCES test_flight_stack.cpp test_sdk_server.cpp test_onboard_vision.cpp DEPS sp_flight_stack)
 # Its own binary: it replaces the global operator new. ASan supplies its own allocator, so the
 # count is only meaningful (and the test only built) without sanitizers.
 if(NOT SP_SANITIZE)

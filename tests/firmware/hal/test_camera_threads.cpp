@@ -5,12 +5,16 @@
 #include <chrono>
 #include <cstring>
 #include <mutex>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "firmware/app/run_ardrone2.hpp"
 #include "firmware/hal/posix/posix_hal.hpp"
+#include "firmware/vision/camera_model.hpp"
+#include "tests/firmware/vision/moving_floor.hpp"
 
 namespace sp::app {
 namespace {
@@ -220,6 +224,81 @@ TEST(CameraThreads, WithoutAHookFramesAreCountedAndGivenBack) {
   EXPECT_EQ(bottom.outstanding(), 0);
   EXPECT_EQ(p.health(CameraId::kBottom, clock.now_us()).dropped, 0u);
   p.stop();
+}
+
+// The drone's path for onboard vision: a bottom camera over a floor moving 3 px per frame, the
+// capture thread, the vision thread running OnboardVision in its threaded mode through
+// OnboardVisionHook, and this thread as the flight loop giving navigation samples and taking
+// the velocities from the queue. The camera hands out frame k only once the flight loop has
+// given the samples around its capture time, as the real loop at 200 Hz always has.
+class FloorCamera final : public hal::Camera {
+ public:
+  bool start() override { return true; }
+  int grab(hal::CameraFrame& out, TimeUs timeout_us) override {
+    (void)timeout_us;
+    if (out_ || seq_ >= allowed.load()) {
+      std::this_thread::sleep_for(std::chrono::microseconds(1000));
+      return 0;
+    }
+    out_ = true;
+    out = floor_.frame(100, 400 - 3 * static_cast<int>(seq_), capture_time(seq_), seq_);
+    out.buffer_index = 0;
+    ++seq_;
+    return 1;
+  }
+  void release(const hal::CameraFrame& f) override {
+    (void)f;
+    out_ = false;
+  }
+  void stop() override {}
+  static TimeUs capture_time(std::uint32_t k) { return 1000000 + static_cast<TimeUs>(k) * 16667; }
+  std::atomic<std::uint32_t> allowed{0};
+
+ private:
+  vision::testing::MovingFloor floor_;
+  std::atomic<bool> out_{false};
+  std::uint32_t seq_ = 0;
+};
+
+TEST(OnboardVisionHook, ThreadedFlowVelocitiesReachTheLoopsQueue) {
+  hal::MonotonicClock clock;
+  auto vision = std::make_unique<OnboardVision>(OnboardVisionSources{true, false}, vision::VisionPipeline::Mode::kThreaded);
+  OnboardVisionHook hook(*vision, clock);
+  FloorCamera bottom;
+  CameraThreads p(clock, &hook);
+  p.start(nullptr, &bottom);
+  const float h_cam = 1.0f - vision::kBottomCamDownM;
+  const float v_fwd = 3.0f * 60.0f * h_cam / vision::bottom_camera_default().fy;  // 16.667 ms per frame
+  std::vector<AuxMeasurement> got;
+  TimeUs t_nav = 0;
+  constexpr std::uint32_t kFrames = 30;
+  for (std::uint32_t k = 0; k < kFrames; ++k) {
+    while (t_nav <= FloorCamera::capture_time(k) + 20000) {
+      vision::NavSample n;
+      n.t_us = t_nav;
+      n.p_world = Vec3f(0, 0, 1.0f);
+      n.height_agl = 1.0f;
+      n.valid = true;
+      vision->on_nav_sample(n);
+      t_nav += 5000;
+    }
+    bottom.allowed = k + 1;
+    ASSERT_TRUE(wait_for([&] { return vision->pipeline().stats().bottom_frames >= k + 1; })) << "frame " << k;
+    AuxMeasurement m;
+    while (p.measurements().pop(m)) got.push_back(m);
+  }
+  ASSERT_TRUE(wait_for([&] {
+    AuxMeasurement m;
+    while (p.measurements().pop(m)) got.push_back(m);
+    return got.size() >= kFrames - 2;
+  })) << got.size() << " velocities";
+  p.stop();
+  EXPECT_EQ(hook.queue_full(), 0u);
+  for (const AuxMeasurement& a : got) {
+    ASSERT_EQ(a.kind, AuxMeasurement::kVelocity);
+    EXPECT_NEAR(a.value.x(), v_fwd, 0.03f * v_fwd + 0.01f);
+    EXPECT_NEAR(a.value.y(), 0.0f, 0.03f * v_fwd + 0.01f);
+  }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include "firmware/vision/optical_flow.hpp"
 #include "flow_scenes.hpp"
+#include "moving_floor.hpp"
 #include "test_images.hpp"
 
 namespace sp::vision {
@@ -202,6 +203,56 @@ TEST_F(FlowInputs, FeaturelessFloorGivesTooFewTracks) {
   std::fill(img_.begin(), img_.end(), 128);
   EXPECT_EQ(flow_->process_gray(view(), 0, nav_).status, FlowStatus::kFirstFrame);
   EXPECT_EQ(flow_->process_gray(view(), 16667, nav_).status, FlowStatus::kTooFewTracks);
+}
+
+// A weakly textured floor (the block pattern at 6 % of its contrast, +-5 grey levels): FAST at
+// the default threshold finds too few corners, so the threshold comes down until the tracks are
+// enough, and the velocity is then right. With the adaptation off the same floor gives nothing.
+struct LowContrastRun {
+  int valid = 0;
+  int too_few = 0;
+  double max_err = 0.0;
+  int final_threshold = 0;
+};
+
+LowContrastRun fly_low_contrast_floor(const FlowConfig& cfg) {
+  testing::MovingFloor floor(0.06f);
+  auto flow = std::make_unique<OpticalFlow>(cfg);
+  NavSample nav;
+  nav.valid = true;
+  nav.p_world = Vec3f(0, 0, 1);
+  nav.height_agl = 1.0f;
+  const float h_cam = 1.0f - kBottomCamDownM;
+  const float v_fwd = 2.0f * 60.0f * h_cam / cfg.camera.fy;  // 2 px per frame at 60 Hz
+  LowContrastRun r;
+  for (int k = 0; k < 30; ++k) {
+    const TimeUs t = 1000000 + static_cast<TimeUs>(k * 1e6 / 60.0);
+    const hal::CameraFrame f = floor.frame(150, 300 - 2 * k, t, static_cast<std::uint32_t>(k));
+    nav.t_us = t;
+    const FlowVelocity v = flow->process_uyvy(f.uyvy, f.stride_bytes, f.width, f.height, t, nav);
+    if (v.status == FlowStatus::kTooFewTracks) ++r.too_few;
+    if (!v.valid()) continue;
+    ++r.valid;
+    r.max_err = std::max(r.max_err, static_cast<double>((v.v_heading - Vec2f(v_fwd, 0)).norm()));
+  }
+  r.final_threshold = flow->fast_threshold();
+  return r;
+}
+
+TEST(OpticalFlow, WeaklyTexturedFloorLowersTheCornerThresholdAndStillMeasures) {
+  FlowConfig fixed;
+  fixed.min_fast_threshold = fixed.fast_threshold;
+  const LowContrastRun off = fly_low_contrast_floor(fixed);
+  EXPECT_GE(off.too_few, 25) << "at threshold " << fixed.fast_threshold << " this floor has too few corners";
+  EXPECT_EQ(off.final_threshold, fixed.fast_threshold);
+
+  const LowContrastRun on = fly_low_contrast_floor(FlowConfig{});
+  std::printf("weak floor: threshold %d -> %d, %d of 29 valid, max error %.3f m/s\n", FlowConfig{}.fast_threshold,
+              on.final_threshold, on.valid, on.max_err);
+  EXPECT_LT(on.final_threshold, FlowConfig{}.fast_threshold);
+  EXPECT_GE(on.final_threshold, FlowConfig{}.min_fast_threshold);
+  EXPECT_GE(on.valid, 24) << "after a few frames of lowering the threshold every frame measures";
+  EXPECT_LT(on.max_err, 0.03) << "m/s against 0.36 m/s forward";
 }
 
 }  // namespace
