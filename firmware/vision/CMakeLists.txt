@@ -15,3 +15,9 @@ add_subdirectory(slam)
 sp_firmware_library(sp_vision_pipeline
   SOURCES vision_pipeline.cpp
   DEPS sp_slam sp_vision_motion sp_estimation sp_link)
+
+# Recording and replay of the calls into a pipeline (pipeline_calls.hpp): `stairpilot vo
+# --record-calls` and `vo_replay`, which checks the ARM build against x86 on the same input.
+sp_firmware_library(sp_vision_pipeline_calls
+  SOURCES pipeline_calls.cpp
+  DEPS sp_vision_pipeline)

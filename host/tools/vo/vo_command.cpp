@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "firmware/vision/pipeline_calls.hpp"
 #include "firmware/vision/vision_pipeline.hpp"
 #include "host/common/cli_support.hpp"
 #include "host/sim/render/sequence.hpp"
@@ -67,7 +68,7 @@ int vo_command(int argc, char** argv) {
       "bottom camera from the recorded depth (+1 cm noise); never the true pose. kitti and euroc run on the images "
       "alone (scale arbitrary). docs/slam.md has the details.",
       "vo"};
-  std::string seq_dir, format = "sim", out_path, metric_path, flow_path, report_path;
+  std::string seq_dir, format = "sim", out_path, metric_path, flow_path, report_path, calls_path;
   int max_frames = 0;
   double start_s = 0.0;
   bool no_nav = false, threaded = false, no_flow = false;
@@ -84,6 +85,9 @@ int vo_command(int argc, char** argv) {
   app.add_option("--max-tracks", max_tracks, "SLAM tracks per frame (default: the firmware's)")->check(CLI::Range(16, 400));
   app.add_flag("--no-nav", no_nav, "sim: ignore the navigation (vision only, like kitti/euroc)");
   app.add_flag("--no-flow", no_flow, "sim: do not run the bottom-camera flow");
+  app.add_option("--record-calls", calls_path,
+                 "also record every call into the vision pipeline there (firmware/vision/pipeline_calls.hpp), for "
+                 "vo_replay on another build (the drone's under qemu-arm)");
   app.add_flag("--threaded", threaded, "map on a worker thread as on the drone (results then depend on timing)");
   if (const int rc = sp::cli::parse(app, argc, argv); rc >= 0) return rc;
 
@@ -148,6 +152,11 @@ int vo_command(int argc, char** argv) {
   std::FILE* fout = flow_path.empty() ? nullptr : std::fopen(flow_path.c_str(), "w");
   if (!flow_path.empty() && !fout) return sp::cli::bad_input("vo", "cannot write '" + flow_path + "'");
   if (fout) std::fprintf(fout, "t,vx,vy,sigma,status,height,inliers\n");
+  vision::PipelineCallWriter calls;
+  if (!calls_path.empty()) {
+    if (threaded) return sp::cli::bad_input("vo", "--record-calls needs the synchronous pipeline (no --threaded)");
+    if (!calls.open(calls_path, cfg, t0, error)) return sp::cli::bad_input("vo", error);
+  }
 
   std::mt19937 rng(12345);
   std::normal_distribution<double> sonar_noise(0.0, 0.01);
@@ -161,6 +170,7 @@ int vo_command(int argc, char** argv) {
       s.height_agl = s.p_world.z() - s.ground_z;
       s.height_sigma = 0.02f;
       s.pos_sigma = 0.05f;
+      if (calls.is_open()) calls.nav(s);
       pipe->on_nav_sample(s);
     }
   };
@@ -201,6 +211,7 @@ int vo_command(int argc, char** argv) {
       cf.stride_bytes = img.cols * 2;
       cf.uyvy = uyvy.data();
       cf.seq = static_cast<std::uint32_t>(fr.index);
+      if (calls.is_open()) calls.uyvy(!fr.bottom, cf);
       if (fr.bottom) {
         pipe->on_bottom_frame(cf);
       } else {
@@ -209,6 +220,7 @@ int vo_command(int argc, char** argv) {
     } else {
       if (!img.isContinuous()) img = img.clone();
       const vision::ImageView v{img.data, img.cols, img.rows, static_cast<int>(img.step)};
+      if (calls.is_open()) calls.gray(!fr.bottom, v, sp::from_seconds(tc), static_cast<std::uint32_t>(fr.index));
       if (fr.bottom) {
         pipe->on_bottom_gray(v, sp::from_seconds(tc));
       } else {
@@ -217,6 +229,7 @@ int vo_command(int argc, char** argv) {
     }
     const double ms_used = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
     (fr.bottom ? t_bottom : t_front).push_back(ms_used);
+    if (calls.is_open()) calls.poll(sp::from_seconds(tc));
     const int n = pipe->poll(sp::from_seconds(tc), ms, 64);
     (void)n;
     if (fr.bottom) {
@@ -243,7 +256,9 @@ int vo_command(int argc, char** argv) {
     const Eigen::Quaternionf q(r.T_map_cam.R);
     const double t = sp::to_seconds(r.t_us) + t0;
     const Eigen::Vector3f c = r.T_map_cam.t;
-    std::fprintf(out, "%.6f %.6f %.6f %.6f %.7f %.7f %.7f %.7f\n", t, c.x(), c.y(), c.z(), q.x(), q.y(), q.z(), q.w());
+    char line[160];
+    vision::format_tum_line(t, r, line, sizeof line);
+    std::fputs(line, out);
     if (mout) {
       const Eigen::Vector3f cw = pipe->map_to_world(c);
       std::fprintf(mout, "%.6f %.6f %.6f %.6f %.7f %.7f %.7f %.7f\n", t, cw.x(), cw.y(), cw.z(), q.x(), q.y(), q.z(), q.w());
@@ -253,6 +268,7 @@ int vo_command(int argc, char** argv) {
                    vision::slam::to_string(r.state), r.tracks, r.inliers, pipe->scale());
   }
   pipe->slam().wait_for_mapping();
+  if (calls.is_open() && !calls.close()) return sp::cli::bad_input("vo", "writing '" + calls_path + "' failed");
   std::fclose(out);
   if (mout) std::fclose(mout);
   if (fout) std::fclose(fout);

@@ -78,3 +78,10 @@ if(NOT SP_TARGET_ARM)
     SOURCES test_slam_flight.cpp
     DEPS sp_slam sp_vision_synthetic TIMEOUT 900)
 endif()
+
+# vo_replay (pipeline_calls.hpp): built in every tree; tests/host/tools/vo runs the drone
+# tree's under qemu-arm against `stairpilot vo` on x86.
+add_executable(vo_replay vo_replay_main.cpp)
+target_include_directories(vo_replay PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_options(vo_replay PRIVATE ${SP_WARNINGS} ${SP_FIRMWARE_FLAGS})
+target_link_libraries(vo_replay PRIVATE sp_vision_pipeline_calls)
