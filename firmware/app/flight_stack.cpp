@@ -25,6 +25,8 @@ FlightStack::FlightStack(const FlightStackConfig& cfg) : cfg_(cfg) {
   position_.register_params(params_);
   flight_.register_params(params_);
   ekf_.register_params(params_);
+  params_.add("FS_NAV_LOST_S", &cfg_.nav_source_timeout_s, 0.2f, 10.0f,
+              "in flight, no velocity/pose measurement for this long: estimator failsafe [s]");
 }
 
 void FlightStack::start(TimeUs now) {
@@ -190,7 +192,15 @@ void FlightStack::tick(const sensors::NavboardRaw& raw, TimeUs now) {
   // 3. Flight manager.
   inputs_.t_us = now;
   inputs_.attitude_valid = att.valid && !attitude_.calibrating();
-  inputs_.estimator_healthy = ekf_.health().healthy;
+  {
+    const TimeUs last_nav = last_aux_velocity_us_ > last_aux_pose_us_ ? last_aux_velocity_us_ : last_aux_pose_us_;
+    const TimeUs timeout = static_cast<TimeUs>(cfg_.nav_source_timeout_s * 1e6f);
+    const bool fresh = last_nav >= 0 && now - last_nav <= timeout;
+    if (!flight_.in_flight()) nav_source_in_flight_ = false;
+    else if (fresh) nav_source_in_flight_ = true;
+    nav_source_lost_ = flight_.in_flight() && nav_source_in_flight_ && !fresh;
+  }
+  inputs_.estimator_healthy = ekf_.health().healthy && !nav_source_lost_;
   inputs_.roll = att.roll;
   inputs_.pitch = att.pitch;
   inputs_.yaw = e.yaw;

@@ -39,6 +39,12 @@ struct FlightStackConfig {
   // the attitude filter sees it [s] (flight_stack.cpp, step 1).
   float accel_comp_tau_s = 0.2f;
   bool flat_trim = true;  // landed calibration levels the IMU (Parrot's FTRIM); needs level ground
+  // In flight, once a velocity or pose measurement (flow, SLAM, the simulator's stand-in) has
+  // been applied, this long without any counts as an unhealthy estimator: its horizontal
+  // position and velocity are then dead reckoning, so the flight manager's estimator failsafe
+  // levels the drone and lands it (FS_NAV_LOST_S). A flight that never had such a source (manual
+  // `external` control) is not affected.
+  float nav_source_timeout_s = 1.0f;
 };
 
 // One delayed measurement from a camera thread (optical flow, SLAM) or, in the simulator before
@@ -93,6 +99,8 @@ class FlightStack {
   control::CommandResult console(const char* line, TimeUs now);
 
   control::FlightManager& flight() { return flight_; }
+  // True while in flight when the velocity/pose sources went silent (nav_source_timeout_s).
+  bool nav_source_lost() const { return nav_source_lost_; }
   // Whether a velocity (flow) / position (SLAM) measurement arrived within the last 0.5 s.
   bool has_velocity_source(TimeUs now) const { return last_aux_velocity_us_ >= 0 && now - last_aux_velocity_us_ < 500000; }
   bool has_position_source(TimeUs now) const { return last_aux_pose_us_ >= 0 && now - last_aux_pose_us_ < 500000; }
@@ -135,6 +143,8 @@ class FlightStack {
   TimeUs last_tick_us_ = -1;
   TimeUs last_aux_velocity_us_ = -1;
   TimeUs last_aux_pose_us_ = -1;
+  bool nav_source_in_flight_ = false;  // a velocity/pose source was alive during this flight
+  bool nav_source_lost_ = false;
   Vec3f prev_v_ = Vec3f::Zero();
   Vec3f accel_world_ = Vec3f::Zero();
   bool have_prev_v_ = false;

@@ -17,9 +17,9 @@ RunOptions with_vision(const std::string& scenario, const std::string& vision) {
 }
 
 void print_run(const char* what, const nlohmann::json& r) {
-  std::printf("%s: estimator %s\n  path_rmse_m %.3f path_max_error_m %.3f final %s\n  vision %s\n", what,
+  std::printf("%s: estimator %s\n  path_rmse_m %.3f path_max_error_m %.3f final %s failsafes %s\n  vision %s\n", what,
               r["estimator"].dump().c_str(), r["path_rmse_m"].get<double>(), r["path_max_error_m"].get<double>(),
-              r["final_position"].dump().c_str(), r["vision"].dump().c_str());
+              r["final_position"].dump().c_str(), r["failsafes"].dump().c_str(), r["vision"].dump().c_str());
 }
 
 }  // namespace
@@ -66,6 +66,39 @@ TEST(OnboardVisionFlight, SquareOnTheFirmwaresFlowVelocity) {
   EXPECT_EQ(r["final_mode"], "disarmed") << "the mission ends landed and disarmed";
   EXPECT_LT(r["path_max_error_m"].get<double>(), 0.5) << summary(r);
   EXPECT_LE(r["estimator"]["velocity_xy_rmse_m_s"].get<double>(), 0.10) << summary(r);
+}
+
+// The bottom camera dies in a hover whose only horizontal source is the onboard flow: the
+// flight stack notices the silence (FS_NAV_LOST_S, 1 s), the estimator failsafe levels the
+// drone and lands it. Without this the EKF would dead-reckon on and the position loop would
+// fly the drift.
+TEST(OnboardVisionFlight, LosingTheOnlyVelocitySourceInFlightLevelsAndLands) {
+  RunOptions opt = with_vision("square.yaml", "flow");
+  opt.vision.pose = false;  // the flow is the only horizontal source
+  opt.duration_s = 30.0;
+  Event dead;
+  dead.t = 12.0;  // in the air, on the square's first leg
+  dead.kind = "sensor_failure";
+  dead.target = "bottom_camera";
+  opt.scenario.events.push_back(dead);
+  const auto r = fly(opt);
+  print_run("flow lost in flight", r);
+  EXPECT_FALSE(r["vision"]["stand_in_velocity"].get<bool>());
+  EXPECT_FALSE(r["vision"]["stand_in_pose"].get<bool>());
+  EXPECT_TRUE(has_failsafe(r, "estimator_hold")) << summary(r);
+  EXPECT_TRUE(has_failsafe(r, "estimator_land")) << summary(r);
+  for (const auto& f : r["failsafes"]) {
+    EXPECT_GE(f[0].get<double>(), 12.0) << "no failsafe before the camera died: " << f.dump();
+    // Hold once the last flow is FS_NAV_LOST_S old, land FS_EST_LAND_S (5 s) after that.
+    if (f[1] == "estimator_hold") {
+      EXPECT_LE(f[0].get<double>(), 13.5) << f.dump();
+    }
+    if (f[1] == "estimator_land") {
+      EXPECT_LE(f[0].get<double>(), 18.5) << f.dump();
+    }
+  }
+  EXPECT_FALSE(r["crashed"].get<bool>()) << summary(r);
+  EXPECT_TRUE(r["landed"].get<bool>()) << summary(r);
 }
 
 TEST(OnboardVisionFlight, OnboardVisionWithoutCamerasIsRefusedByName) {
