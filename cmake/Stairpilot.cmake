@@ -7,6 +7,11 @@ if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # for types in a header's anonymous namespace (an ODR hazard) and warns; here it is none.
   list(APPEND SP_WARNINGS -Wno-subobject-linkage)
 endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # The allocation-counting tests replace the global operator new/delete with a malloc/free
+  # pair; GCC 12 sees the inlined pair through gtest's `new TestClass` and calls it mismatched.
+  list(APPEND SP_WARNINGS -Wno-mismatched-new-delete)
+endif()
 
 # Targets that run in the flight loop are compiled without exceptions: a throw there would be
 # control flow the loop's timing analysis cannot see. Host code links them normally.
