@@ -39,13 +39,17 @@ TEST(OnboardVisionFlight, HallLinesOnTheFirmwaresOwnFlowAndSlamWithNoStandIn) {
   const auto& c = v["counts"];
   // 45 s of a 60 Hz bottom camera (2,700 frames; ~150 on the ground below the sonar's range).
   EXPECT_GT(c["velocities"].get<int>(), 2000) << c.dump();
-  EXPECT_GT(c["poses"].get<int>(), 300) << c.dump();
+  // 1,351 front frames. The turns towards plain walls lose track; the map is kept, a new
+  // cluster is placed in it by the prior and the way back relocalises (docs/slam.md): one map
+  // epoch for the whole flight, and a pose on most frames (526 when each loss cleared the map).
+  EXPECT_GT(c["poses"].get<int>(), 900) << c.dump();
+  EXPECT_EQ(c["map_resets"].get<int>(), 1) << "the fusion saw more than one map: " << c.dump();
   EXPECT_EQ(c["refused"].get<int>(), 0) << c.dump();
   EXPECT_GT(c["keyframes_sent"].get<int>(), 0) << "keyframes go to the host's frame stream";
   EXPECT_FALSE(r["crashed"].get<bool>()) << summary(r);
   EXPECT_EQ(r["mission_left"].get<int>(), 0) << summary(r);
   EXPECT_LE(r["estimator"]["velocity_xy_rmse_m_s"].get<double>(), 0.10) << summary(r);
-  EXPECT_LE(r["estimator"]["position_rmse_m"].get<double>(), 0.5) << summary(r);
+  EXPECT_LE(r["estimator"]["position_rmse_m"].get<double>(), 0.4) << summary(r);
   EXPECT_LT(r["path_max_error_m"].get<double>(), 0.8) << summary(r);
 }
 

@@ -79,6 +79,7 @@ void Slam::wait_for_mapping() {
 void Slam::reset() {
   wait_for_mapping();
   n_tracks_ = 0;
+  in_map_init_ = false;
   state_ = TrackingState::kNotStarted;
   have_velocity_ = false;
   ++epoch_;
@@ -154,7 +155,16 @@ SlamFrameResult Slam::run(TimeUs t, const NavSample* nav_in) {
     klt_all(R_c1c0, T_pred);
     if (state_ == TrackingState::kInitialising) {
       R_ref_cur_ = R_c1c0 * R_ref_cur_;
-      try_initialise(t, nav, out);
+      bool back_in_map = false;
+      if (in_map_init_ && !nav) in_map_init_ = false;  // no prior to carry the pose: a new map
+      if (in_map_init_) {
+        // The prior carries the pose through the loss; the old map may come back into view.
+        T_cw_ = T_pred;
+        ++lost_frames_;
+        if (cfg_.reinit_reloc_every_frames <= 1 || lost_frames_ % cfg_.reinit_reloc_every_frames == 0)
+          back_in_map = try_relocalise(t, true, out);
+      }
+      if (!back_in_map) try_initialise(t, nav, out);
     } else if (state_ == TrackingState::kLost) {
       T_cw_ = T_pred;
       relocalise(t, nav, out);
@@ -349,7 +359,10 @@ void Slam::start_initialisation(TimeUs t, const NavSample* nav, const ImageView&
   t_ref_ = t;
   nav_ref_valid_ = nav != nullptr;
   if (nav) nav_ref_ = *nav;
-  T_ref_world_cw_ = nav ? camera_pose_from_nav(*nav) : level_pose();
+  // In the kept map the reference is where the prior has carried the camera (map frame and
+  // units); a new map is anchored at the EKF pose, or level at the origin without navigation.
+  if (!in_map_init_) T_ref_world_cw_ = nav ? camera_pose_from_nav(*nav) : level_pose();
+  else T_ref_world_cw_ = T_cw_;
   T_cw_ = T_ref_world_cw_;
   R_ref_cur_ = Mat3f::Identity();
   const int n = detect_new(false);
@@ -378,7 +391,9 @@ bool Slam::try_initialise(TimeUs t, const NavSample* nav, SlamFrameResult& out) 
     std::lock_guard<std::mutex> lk(job_mutex_);
     if (job_pending_ || job_busy_) return false;
   }
-  if (n_tracks_ < cfg_.init_min_tracks || to_seconds(t - t_ref_) > cfg_.init_max_age_s) {
+  const int min_tracks = in_map_init_ ? cfg_.reinit_min_tracks : cfg_.init_min_tracks;
+  const int min_points = in_map_init_ ? cfg_.reinit_min_points : cfg_.init_min_points;
+  if (n_tracks_ < min_tracks || to_seconds(t - t_ref_) > cfg_.init_max_age_s) {
     start_initialisation(t, nav, ImageView{});
     return false;
   }
@@ -426,7 +441,7 @@ bool Slam::try_initialise(TimeUs t, const NavSample* nav, SlamFrameResult& out) 
   const int n = n_tracks_;
   if (have_rot) {
     const RansacResult rt = ransac_translation(x1, x2, n, R21, rp, rng_, inl);
-    if (rt.inliers < cfg_.init_min_points) return false;
+    if (rt.inliers < min_points) return false;
     Rs[0] = R21;
     ts[0] = rt.t;
     Rs[1] = R21;
@@ -450,12 +465,13 @@ bool Slam::try_initialise(TimeUs t, const NavSample* nav, SlamFrameResult& out) 
   int n_good = 0;
   const double tri_th = (2.0 * cfg_.outlier_px / focal_) * (2.0 * cfg_.outlier_px / focal_);
   const int sel = select_pose(x1, x2, n, inl, Rs, ts, candidates, tri_th, cfg_.min_parallax_rad, X, good, &n_good);
-  if (sel < 0 || n_good < cfg_.init_min_points) return false;
+  if (sel < 0 || n_good < min_points) return false;
 
   // Metric (or unit) scale, and the world placement of the reference camera. A new map is in
-  // metres (as far as the EKF's baseline is right), whatever the scale of an earlier one.
-  units_per_metre_ = 1.0f;
-  const float s = baseline;
+  // metres (as far as the EKF's baseline is right), whatever the scale of an earlier one; a
+  // cluster in the kept map takes the map's units, so that the fusion's scale stays valid.
+  if (!in_map_init_) units_per_metre_ = 1.0f;
+  const float s = baseline * units_per_metre_;
   SE3f T10;
   T10.R = Rs[sel].cast<float>();
   T10.t = ts[sel].cast<float>() * s;
@@ -467,7 +483,10 @@ bool Slam::try_initialise(TimeUs t, const NavSample* nav, SlamFrameResult& out) 
 
   // Job: both keyframes and the points with enough parallax.
   job_.kind = Job::kInit;
-  job_.epoch = ++epoch_;
+  job_.keep_map = in_map_init_;
+  job_.epoch = in_map_init_ ? epoch_ : ++epoch_;
+  if (in_map_init_) ++stats_.reinits_in_map;
+  in_map_init_ = false;
   job_.kf0_id = next_kf_id_++;
   job_.kf_id = next_kf_id_++;
   job_.t0_us = t_ref_;
@@ -842,6 +861,11 @@ void Slam::fill_keyframe_out(TimeUs t) {
 
 bool Slam::relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out) {
   ++lost_frames_;
+  if (nav && cfg_.reinit_in_map && to_seconds(t - lost_since_) > cfg_.reinit_in_map_after_lost_s) {
+    in_map_init_ = true;
+    start_initialisation(t, nav, ImageView{});
+    return false;
+  }
   if (to_seconds(t - lost_since_) > cfg_.reinit_after_lost_s) {
     ++stats_.map_resets;
     wait_for_mapping();
@@ -853,10 +877,15 @@ bool Slam::relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out) {
     return false;
   }
   if (cfg_.reloc_every_frames > 1 && lost_frames_ % cfg_.reloc_every_frames != 0) return false;
+  return try_relocalise(t, nav != nullptr, out);
+}
+
+bool Slam::try_relocalise(TimeUs t, bool with_nav, SlamFrameResult& out) {
   const CameraIntrinsics& cam = cfg_.camera;
+  const int min_inliers = with_nav ? cfg_.reloc_min_inliers_nav : cfg_.reloc_min_inliers;
   const int nc = detect_new(false);
   describe_corners(nc);
-  if (nc < cfg_.reloc_min_inliers) return false;
+  if (nc < min_inliers) return false;
   // Candidate matches: for every corner the best map point whose prior projection is within the
   // search radius (guided), else among all points (global), by Hamming distance with a ratio test.
   RelocCandidate* cand = reloc_;
@@ -872,7 +901,7 @@ bool Slam::relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out) {
     }
     std::lock_guard<std::mutex> lk(map_.mutex());
     const float r2 = cfg_.reloc_radius_px * cfg_.reloc_radius_px;
-    for (int pass = 0; pass < 2 && n_cand < cfg_.reloc_min_inliers; ++pass) {
+    for (int pass = 0; pass < 2 && n_cand < min_inliers; ++pass) {
       // pass 0: guided by the prior pose; pass 1: all points (every 5th lost frame: costly).
       if (pass == 1 && lost_frames_ % 5 != 1) break;
       int visited = 0;
@@ -915,7 +944,7 @@ bool Slam::relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out) {
       }
     }
   }
-  if (n_cand < cfg_.reloc_min_inliers) return false;
+  if (n_cand < min_inliers) return false;
   // 2-point RANSAC with the gravity direction of the prior pose, then the pose optimiser.
   Vec2f* xn = reloc_xn_;
   for (int k = 0; k < n_cand; ++k) {
@@ -945,7 +974,7 @@ bool Slam::relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out) {
       }
     }
   }
-  if (best_inl < cfg_.reloc_min_inliers) return false;
+  if (best_inl < min_inliers) return false;
   int n = 0;
   for (int k = 0; k < n_cand && n < kMaxTracks; ++k) {
     pose_obs_[n].p_w = cand[k].p_w;
@@ -959,7 +988,7 @@ bool Slam::relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out) {
   pp.huber_px = cfg_.huber_px;
   pp.outlier_px = cfg_.outlier_px;
   const PoseResult res = optimize_pose(pose_obs_, n, best_T.cast<float>(), pp, nullptr, pose_inlier_);
-  if (!res.ok || res.inliers < cfg_.reloc_min_inliers) return false;
+  if (!res.ok || res.inliers < min_inliers) return false;
   // Relocalised: the inliers become map tracks.
   n_tracks_ = 0;
   for (int k = 0; k < n && n_tracks_ < cfg_.max_tracks; ++k) {
@@ -981,6 +1010,7 @@ bool Slam::relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out) {
   cov_ = camera_pose_covariance(res.T_cw, res.covariance);
   state_ = res.inliers >= cfg_.good_inliers ? TrackingState::kTracking : TrackingState::kWeak;
   have_velocity_ = false;
+  in_map_init_ = false;
   ++stats_.relocalisations;
   out.relocalised_now = true;
   out.inliers = res.inliers;
@@ -1073,6 +1103,34 @@ void Slam::apply_results() {
   stats_.last_ba = result_.ba;
 }
 
+// The least useful old keyframes go until `n` new ones fit (see cull below). Map lock held.
+void Slam::make_room_for_keyframes(int n) {
+  while (map_.keyframe_count() > cfg_.max_keyframes - n) {
+    int slots[kMaxKeyframes];
+    const int nk = map_.keyframes_by_id(slots, kMaxKeyframes);
+    const int protect = std::min(nk, cfg_.ba.window + 1);
+    int victim = -1;
+    float best_red = -1.0f;
+    for (int q = 0; q < nk - protect; ++q) {
+      const Keyframe& kf = map_.keyframe(slots[q]);
+      if (kf.fixed || kf.n_obs == 0) {
+        if (!kf.fixed && victim < 0) victim = slots[q];
+        continue;
+      }
+      int red = 0;
+      for (int j = 0; j < kf.n_obs; ++j) red += map_.point(kf.obs[j].point).n_obs >= 4 ? 1 : 0;
+      const float frac = static_cast<float>(red) / static_cast<float>(kf.n_obs);
+      if (frac > best_red) {
+        best_red = frac;
+        victim = slots[q];
+      }
+    }
+    if (victim < 0 && nk > protect) victim = slots[nk - protect - 1];
+    if (victim < 0) break;
+    map_.remove_keyframe(victim, 2);
+  }
+}
+
 void Slam::mapping_step(Job& job) {
   JobResult& res = result_;
   // res is ours until `ready` is set (the tracker only looks at it then).
@@ -1091,23 +1149,29 @@ void Slam::mapping_step(Job& job) {
   } else if (job.kind == Job::kInit) {
     {
       std::lock_guard<std::mutex> lk(map_.mutex());
-      map_.clear();
+      if (!job.keep_map) map_.clear();
+      make_room_for_keyframes(2);
       const int k0 = map_.add_keyframe(job.kf0_id);
-      const int k1 = map_.add_keyframe(job.kf_id);
-      map_.keyframe(k0).T_cw = job.T0_cw;
-      map_.keyframe(k0).t_us = job.t0_us;
-      map_.keyframe(k0).fixed = true;
-      map_.keyframe(k1).T_cw = job.T_cw;
-      map_.keyframe(k1).t_us = job.t_us;
-      const Vec3d c0 = job.T0_cw.inverse().t.cast<double>(), c1 = job.T_cw.inverse().t.cast<double>();
-      for (int i = 0; i < job.n_init; ++i) {
-        const JobInitPoint& ip = job.init[i];
-        const int s = map_.add_point(ip.p_w, ip.desc, job.kf0_id);
-        if (s < 0) break;
-        map_.add_observation(k0, s, ip.xn0);
-        map_.add_observation(k1, s, ip.xn1);
-        map_.point(s).parallax_rad = static_cast<float>(parallax_angle(c0, c1, ip.p_w.cast<double>()));
-        res.created[res.n++] = {ip.uid, s, map_.point(s).id, ip.p_w};
+      const int k1 = k0 >= 0 ? map_.add_keyframe(job.kf_id) : -1;
+      if (k1 < 0 && k0 >= 0) map_.remove_keyframe(k0, 2);
+      // No room (only a map smaller than the BA window can refuse): nothing is created, the
+      // tracker's points stay pending and it loses track again.
+      if (k1 >= 0) {
+        map_.keyframe(k0).T_cw = job.T0_cw;
+        map_.keyframe(k0).t_us = job.t0_us;
+        map_.keyframe(k0).fixed = true;
+        map_.keyframe(k1).T_cw = job.T_cw;
+        map_.keyframe(k1).t_us = job.t_us;
+        const Vec3d c0 = job.T0_cw.inverse().t.cast<double>(), c1 = job.T_cw.inverse().t.cast<double>();
+        for (int i = 0; i < job.n_init; ++i) {
+          const JobInitPoint& ip = job.init[i];
+          const int s = map_.add_point(ip.p_w, ip.desc, job.kf0_id);
+          if (s < 0) break;
+          map_.add_observation(k0, s, ip.xn0);
+          map_.add_observation(k1, s, ip.xn1);
+          map_.point(s).parallax_rad = static_cast<float>(parallax_angle(c0, c1, ip.p_w.cast<double>()));
+          res.created[res.n++] = {ip.uid, s, map_.point(s).id, ip.p_w};
+        }
       }
     }
     bp.iterations = std::max(bp.iterations, 10);
@@ -1116,30 +1180,7 @@ void Slam::mapping_step(Job& job) {
     int k = -1;
     {
       std::lock_guard<std::mutex> lk(map_.mutex());
-      // Make room: the least useful old keyframe goes (see cull below).
-      if (map_.keyframe_count() >= cfg_.max_keyframes) {
-        int slots[kMaxKeyframes];
-        const int nk = map_.keyframes_by_id(slots, kMaxKeyframes);
-        const int protect = std::min(nk, cfg_.ba.window + 1);
-        int victim = -1;
-        float best_red = -1.0f;
-        for (int q = 0; q < nk - protect; ++q) {
-          const Keyframe& kf = map_.keyframe(slots[q]);
-          if (kf.fixed || kf.n_obs == 0) {
-            if (!kf.fixed && victim < 0) victim = slots[q];
-            continue;
-          }
-          int red = 0;
-          for (int j = 0; j < kf.n_obs; ++j) red += map_.point(kf.obs[j].point).n_obs >= 4 ? 1 : 0;
-          const float frac = static_cast<float>(red) / static_cast<float>(kf.n_obs);
-          if (frac > best_red) {
-            best_red = frac;
-            victim = slots[q];
-          }
-        }
-        if (victim < 0 && nk > protect) victim = slots[nk - protect - 1];
-        if (victim >= 0) map_.remove_keyframe(victim, 2);
-      }
+      make_room_for_keyframes(1);
       k = map_.add_keyframe(job.kf_id);
       if (k >= 0) {
         map_.keyframe(k).T_cw = job.T_cw;

@@ -9,8 +9,10 @@
 //   kNotStarted -> kInitialising (reference frame + tracks, waits for parallax) -> kTracking
 //   kTracking <-> kWeak (few inliers, pose held by the prior) -> kLost (relocalisation by BRIEF
 //   matching against the map, guided by the prior pose, then global) -> kTracking.
-//   After `reinit_after_lost_s` without relocalisation the map is cleared and initialisation
-//   starts again, anchored at the EKF pose (the world frame is kept).
+//   With navigation, after `reinit_in_map_after_lost_s` a new cluster is initialised inside the
+//   kept map at the pose the prior carried, while relocalisation goes on (kInitialising; the map
+//   epoch does not change). Without navigation, after `reinit_after_lost_s` the map is cleared
+//   and initialisation starts again.
 //
 // Map frame: with a NavSample at initialisation it is the EKF's world frame (gravity up, the
 // EKF's yaw and position at the first keyframe) in metres as far as the EKF's displacement
@@ -97,8 +99,22 @@ struct SlamConfig {
   int reloc_max_hamming = 64;          // of 256 bits
   float reloc_ratio = 0.85f;           // best < ratio x second best
   int reloc_min_inliers = 25;
+  int reloc_min_inliers_nav = 15;      // with navigation: its rotation fixes 3 of the 6 DoF
   int reloc_ransac_iterations = 100;
-  float reinit_after_lost_s = 3.0f;    // no relocalisation for this long: new map
+  float reinit_after_lost_s = 3.0f;    // no navigation, no relocalisation for this long: new map
+  // With navigation the map is kept: after this long lost a new cluster of keyframes and points
+  // is initialised inside it, placed at the pose the motion prior carried through the loss, in
+  // the map's units. Relocalisation against the old map goes on while it waits for parallax, and
+  // after, so that coming back to a mapped place joins the two.
+  bool reinit_in_map = true;
+  float reinit_in_map_after_lost_s = 0.3f;
+  // An in-map initialisation has the rotation from the gyro (a 2-DoF translation RANSAC) and a
+  // map around it, so it takes fewer tracks and points than a first one. (The same thresholds
+  // for the first initialisation made worse maps: the hall flight's EKF went from 0.22 m to
+  // 1.07 m position RMSE.)
+  int reinit_min_tracks = 40;
+  int reinit_min_points = 30;
+  int reinit_reloc_every_frames = 3;   // relocalisation attempts while re-initialising
   int reloc_every_frames = 1;          // relocalisation attempts every this many lost frames
 };
 
@@ -153,6 +169,7 @@ struct SlamStats {
   std::uint32_t weak_frames = 0;
   std::uint32_t relocalisations = 0;
   std::uint32_t map_resets = 0;
+  std::uint32_t reinits_in_map = 0;     // new clusters started in the kept map (with navigation)
   std::uint32_t jobs_skipped_busy = 0;  // keyframes not made because the mapper was busy
   BaStats last_ba;
 };
@@ -236,6 +253,7 @@ class Slam {
   };
   struct Job {
     enum Kind : std::uint8_t { kNone, kInsert, kInit, kReset } kind = kNone;
+    bool keep_map = false;   // kInit: add the two keyframes and points to the map, do not clear it
     std::uint32_t epoch = 0;
     std::uint32_t kf_id = kNoId;
     TimeUs t_us = 0;
@@ -274,6 +292,7 @@ class Slam {
   bool try_initialise(TimeUs t, const NavSample* nav, SlamFrameResult& out);
   void track_frame(TimeUs t, const NavSample* nav, const SE3f& T_pred, SlamFrameResult& out);
   bool relocalise(TimeUs t, const NavSample* nav, SlamFrameResult& out);
+  bool try_relocalise(TimeUs t, bool with_nav, SlamFrameResult& out);
   void make_keyframe(TimeUs t, SlamFrameResult& out);
   int detect_new(bool quota_from_tracks);
   void index_corners();
@@ -283,6 +302,7 @@ class Slam {
   void apply_results();
   void submit(Job::Kind kind);
   void mapping_step(Job& job);
+  void make_room_for_keyframes(int n);
   void worker();
   void compact_tracks();
   void adapt_threshold(int nms_count);
@@ -367,6 +387,7 @@ class Slam {
   int lost_frames_ = 0;
   SE3f T_cw_lost_;       // pose when tracking was lost (the prior integrates from it)
   std::uint32_t epoch_ = 0;  // map epoch the tracks refer to
+  bool in_map_init_ = false; // the initialisation under way adds to the kept map (see reinit_in_map)
   Rng rng_;
 
   // Outputs.

@@ -68,7 +68,7 @@ int vo_command(int argc, char** argv) {
       "bottom camera from the recorded depth (+1 cm noise); never the true pose. kitti and euroc run on the images "
       "alone (scale arbitrary). docs/slam.md has the details.",
       "vo"};
-  std::string seq_dir, format = "sim", out_path, metric_path, flow_path, report_path, calls_path;
+  std::string seq_dir, format = "sim", out_path, metric_path, flow_path, frames_path, report_path, calls_path;
   int max_frames = 0;
   double start_s = 0.0;
   bool no_nav = false, threaded = false, no_flow = false;
@@ -79,6 +79,8 @@ int vo_command(int argc, char** argv) {
   app.add_option("--out", out_path, "trajectory to write (TUM format, map frame)")->required();
   app.add_option("--metric-out", metric_path, "also the trajectory in the world frame in metres (sim: scale applied)");
   app.add_option("--flow-out", flow_path, "sim: bottom-camera velocities CSV (t,vx,vy,sigma,status,height,inliers)");
+  app.add_option("--frames-out", frames_path,
+                 "per front frame: t,state,tracks,map_tracks,inliers,rms_px,keyframe,map_epoch,yaw_deg (CSV)");
   app.add_option("--report", report_path, "JSON summary (default: stdout)");
   app.add_option("--max-frames", max_frames, "stop after this many front frames (0: all)")->check(CLI::NonNegativeNumber);
   app.add_option("--start", start_s, "skip frames before this time [s]")->check(CLI::NonNegativeNumber);
@@ -152,6 +154,9 @@ int vo_command(int argc, char** argv) {
   std::FILE* fout = flow_path.empty() ? nullptr : std::fopen(flow_path.c_str(), "w");
   if (!flow_path.empty() && !fout) return sp::cli::bad_input("vo", "cannot write '" + flow_path + "'");
   if (fout) std::fprintf(fout, "t,vx,vy,sigma,status,height,inliers\n");
+  std::FILE* frout = frames_path.empty() ? nullptr : std::fopen(frames_path.c_str(), "w");
+  if (!frames_path.empty() && !frout) return sp::cli::bad_input("vo", "cannot write '" + frames_path + "'");
+  if (frout) std::fprintf(frout, "t,state,tracks,map_tracks,inliers,rms_px,keyframe,map_epoch,yaw_deg\n");
   vision::PipelineCallWriter calls;
   if (!calls_path.empty()) {
     if (threaded) return sp::cli::bad_input("vo", "--record-calls needs the synchronous pipeline (no --threaded)");
@@ -178,7 +183,7 @@ int vo_command(int argc, char** argv) {
   std::vector<std::uint8_t> uyvy;
   cv::Mat img;
   std::vector<double> t_front, t_bottom;
-  int tracked = 0, weak = 0, lost = 0, frames = 0, first_init = -1, kfs = 0, valid_flow = 0;
+  int tracked = 0, weak = 0, lost = 0, reinit = 0, frames = 0, first_init = -1, kfs = 0, valid_flow = 0;
   double t_init = -1.0;
   vision::VisionMeasurement ms[64];
   for (const FrameRef& fr : order) {
@@ -247,10 +252,21 @@ int vo_command(int argc, char** argv) {
       t_init = sp::to_seconds(r.t_us) + t0;
     }
     if (r.keyframe) ++kfs;
+    if (frout) {
+      // The navigation's yaw at this frame, so that a loss can be placed in the manoeuvre.
+      double yaw_deg = NAN;
+      if (nav_i > 0) {
+        const Eigen::Matrix3f R = in.nav[nav_i - 1].q_world_body.toRotationMatrix();
+        yaw_deg = std::atan2(R(1, 0), R(0, 0)) * 180.0 / M_PI;
+      }
+      std::fprintf(frout, "%.6f,%s,%d,%d,%d,%.3f,%d,%u,%.1f\n", sp::to_seconds(r.t_us) + t0, vision::slam::to_string(r.state),
+                   r.tracks, r.map_tracks, r.inliers, r.rms_px, r.keyframe ? 1 : 0, r.map_epoch, yaw_deg);
+    }
     if (first_init >= 0) {
       if (r.state == vision::slam::TrackingState::kTracking) ++tracked;
       if (r.state == vision::slam::TrackingState::kWeak) ++weak;
       if (r.state == vision::slam::TrackingState::kLost) ++lost;
+      if (r.state == vision::slam::TrackingState::kInitialising) ++reinit;
     }
     if (!r.pose_valid) continue;
     const Eigen::Quaternionf q(r.T_map_cam.R);
@@ -272,6 +288,7 @@ int vo_command(int argc, char** argv) {
   std::fclose(out);
   if (mout) std::fclose(mout);
   if (fout) std::fclose(fout);
+  if (frout) std::fclose(frout);
 
   int map_kf = 0, map_pts = 0;
   pipe->slam().map_size(&map_kf, &map_pts);
@@ -289,6 +306,9 @@ int vo_command(int argc, char** argv) {
   rep["frames_tracking"] = tracked;
   rep["frames_weak"] = weak;
   rep["frames_lost"] = lost;
+  rep["frames_reinitialising"] = reinit;  // after the first initialisation: no pose either
+  rep["frames_without_pose"] = lost + reinit;
+  rep["reinits_in_map"] = st.reinits_in_map;
   rep["keyframes"] = kfs;
   rep["map_keyframes"] = map_kf;
   rep["map_points"] = map_pts;

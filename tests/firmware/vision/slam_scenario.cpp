@@ -1,5 +1,6 @@
 #include "slam_scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -59,7 +60,11 @@ std::vector<SlamRunFrame> run_slam(const SyntheticWorld& world, const std::vecto
     const BodyState b = body_at(segs, start, t, opt.tilt_amp);
     const Pose P = camera_pose(b.x, b.y, b.z, b.yaw, b.pitch, b.roll, slam->config().R_body_cam,
                                slam->config().p_body_cam);
-    world.render(rays, cam, P, img.data(), cam.width);
+    if (t >= opt.blank_from && t < opt.blank_to) {
+      std::fill(img.begin(), img.end(), std::uint8_t{128});
+    } else {
+      world.render(rays, cam, P, img.data(), cam.width);
+    }
     NavSample nav;
     nav.t_us = from_seconds(t);
     nav.q_world_body = quat_from_euler<float>(static_cast<float>(b.roll), static_cast<float>(b.pitch),
@@ -129,7 +134,7 @@ SlamRunSummary summarise(const std::vector<SlamRunFrame>& run, const slam::SlamC
       s.t_init = f.t;
     }
     if (!init) continue;
-    if (f.res.state == slam::TrackingState::kLost) ++s.lost_after_init;
+    if (f.res.state == slam::TrackingState::kLost || f.res.state == slam::TrackingState::kInitialising) ++s.lost_after_init;
     if (f.res.state == slam::TrackingState::kWeak) ++s.weak;
     if (f.res.keyframe) ++s.keyframes;
     if (!f.res.pose_valid) continue;

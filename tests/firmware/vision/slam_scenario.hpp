@@ -35,6 +35,8 @@ struct SlamRunOptions {
   double fps = 30.0;
   double tilt_amp = 0.02;
   bool with_nav = true;
+  // Frames in [blank_from, blank_to) are a uniform grey (a covered lens, a plain wall).
+  double blank_from = -1.0, blank_to = -1.0;
   slam::SlamConfig cfg;
   slam::Slam::Mode mode = slam::Slam::Mode::kSynchronous;
   // Called after each frame with the SLAM (e.g. to inspect the map); may be empty.
@@ -48,7 +50,7 @@ std::vector<SlamRunFrame> run_slam(const SyntheticWorld& world, const std::vecto
 // Summary figures of a run against the truth (camera centres).
 struct SlamRunSummary {
   int frames = 0;
-  int lost_after_init = 0;   // frames in kLost after the first initialisation
+  int lost_after_init = 0;   // frames without a pose after the first initialisation (lost or re-initialising)
   int weak = 0;
   double t_init = -1.0;      // time of the first initialisation
   double ate_m = 0.0;        // RMS camera-centre error in the map frame (metric with nav)
