@@ -73,6 +73,7 @@ int vo_command(int argc, char** argv) {
   double start_s = 0.0;
   bool no_nav = false, threaded = false, no_flow = false;
   int max_tracks = 0;
+  std::vector<float> pair_weights;
   app.add_option("--sequence", seq_dir, "sequence folder")->required();
   app.add_option("--format", format, "sim | kitti | euroc (default sim)")
       ->check(CLI::IsMember({"sim", "kitti", "euroc"}));
@@ -85,6 +86,11 @@ int vo_command(int argc, char** argv) {
   app.add_option("--max-frames", max_frames, "stop after this many front frames (0: all)")->check(CLI::NonNegativeNumber);
   app.add_option("--start", start_s, "skip frames before this time [s]")->check(CLI::NonNegativeNumber);
   app.add_option("--max-tracks", max_tracks, "SLAM tracks per frame (default: the firmware's)")->check(CLI::Range(16, 400));
+  app.add_option("--pair-weights", pair_weights,
+                 "scale pairs: weights of x/y and z, e.g. 1,1 (default: the thesis's 0.05,3; docs/slam.md)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(CLI::Range(0.001, 1000.0));
   app.add_flag("--no-nav", no_nav, "sim: ignore the navigation (vision only, like kitti/euroc)");
   app.add_flag("--no-flow", no_flow, "sim: do not run the bottom-camera flow");
   app.add_option("--record-calls", calls_path,
@@ -125,6 +131,7 @@ int vo_command(int argc, char** argv) {
   if (max_tracks > 0) cfg.slam.max_tracks = max_tracks;
   cfg.image_delay_s = static_cast<float>(in.image_delay_s);
   cfg.enable_flow = in.has_bottom;
+  if (pair_weights.size() == 2) cfg.pairs.weights = Eigen::Vector3f(pair_weights[0], pair_weights[0], pair_weights[1]);
   if (in.has_bottom) cfg.flow.camera = in.bottom;
   auto pipe = std::make_unique<vision::VisionPipeline>(
       cfg, threaded ? vision::VisionPipeline::Mode::kThreaded : vision::VisionPipeline::Mode::kSynchronous);
