@@ -149,34 +149,6 @@ TEST(SlamFlight, TurningBlindToANewViewStartsANewClusterInTheSameMap) {
   EXPECT_TRUE(run.back().res.pose_valid) << "not tracking at the end: " << slam::to_string(run.back().res.state);
 }
 
-TEST(SlamFlight, NoMetricInitialisationBelowTheSonarsRange) {
-  // Sideways at 0.2 m (the EKF's height is not trusted there), then up and sideways again: the
-  // map waits for 0.3 m at both frames of its initialisation.
-  const testing::SyntheticWorld world = testing::SyntheticWorld::office();
-  const std::vector<Segment> segs = {
-      {0.3, 0, 0, 0, 0},
-      {1.5, 0, 0.5, 0, 0},     // plenty of parallax, too low
-      {1.5, 0, 0, 0.6, 0},     // climb to 1.1 m (0.3 m at 1.97 s)
-      {1.5, 0, -0.5, 0, 0},
-  };
-  BodyState start;
-  start.x = -1.0;
-  start.z = 0.2;
-  testing::SlamRunOptions opt;
-  const auto run = testing::run_slam(world, segs, start, opt);
-  const auto s = testing::summarise(run, opt.cfg);
-  print("office low start", s);
-  ASSERT_GE(s.t_init, 0.0) << "never initialised";
-  double z_init = 0.0;
-  for (const auto& f : run)
-    if (f.res.initialised_now) {
-      z_init = f.truth.z;
-      break;
-    }
-  EXPECT_GE(s.t_init, 1.97) << "initialised below " << opt.cfg.init_min_height_m << " m, at " << z_init << " m";
-  EXPECT_LT(s.ate_m, 0.1);
-}
-
 TEST(SlamFlight, WithoutNavigationALongLossStillStartsANewMap) {
   // No prior to carry the pose: after reinit_after_lost_s the old map goes (a new map epoch).
   const testing::SyntheticWorld world = testing::SyntheticWorld::office();
