@@ -25,7 +25,8 @@ void print_run(const char* what, const nlohmann::json& r) {
 }  // namespace
 
 // vo-floor-line: a textured hall, two 7 m lines at up to 1.3 m/s, two 180 deg turns at 90 deg/s.
-// On the scenario's seed: other seeds are not all flown (docs/slam.md, "Not done yet").
+// On the scenario's seed: with seeds 1-3 the SLAM's map scale grows after its take-off
+// initialisation and the EKF, gating its poses, lands the drone at 12.9 s (docs/slam.md).
 // Flow gives the velocity, SLAM the position and yaw (through the scale estimator); nothing
 // comes from the simulator's truth. (Flow alone, without a pose, drifts by metres in yaw and
 // position over this flight: docs/slam.md.)

@@ -398,13 +398,6 @@ bool Slam::try_initialise(TimeUs t, const NavSample* nav, SlamFrameResult& out) 
     return false;
   }
   const bool have_rot = nav && nav_ref_valid_;
-  if (have_rot) {
-    if (nav_ref_.height_agl < cfg_.init_min_height_m) {
-      start_initialisation(t, nav, ImageView{});  // a reference whose height is not known yet
-      return false;
-    }
-    if (nav->height_agl < cfg_.init_min_height_m) return false;
-  }
   Mat3d R21 = Mat3d::Identity();
   if (have_rot) {
     const Mat3f R_wc0 = nav_ref_.q_world_body.toRotationMatrix() * cfg_.R_body_cam;

@@ -93,10 +93,6 @@ struct SlamConfig {
   int init_min_points = 50;            // triangulated points with parallax needed
   float init_max_age_s = 3.0f;         // reference older than this: new reference
   float init_min_baseline_m = 0.03f;   // EKF baseline below this: no metric scale from it
-  // Both frames this high above the ground (EKF) at least, else no metric initialisation: at
-  // lift-off the sonar is below its range and the EKF's height lags (0.05 m against 0.19 m in
-  // the hall flight of seed 1), which made the first map 1.5 units per metre.
-  float init_min_height_m = 0.3f;
 
   // --- Relocalisation ---
   float reloc_radius_px = 48.0f;       // guided search radius around the prior's projection
